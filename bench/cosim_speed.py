@@ -34,6 +34,7 @@ DECIMATION = 10
 def bench_cosim(tmp, seconds):
     f = _cosim.scenario(tmp / "speed.toml", name="speed", duration_s=seconds, step_s=H, format="csv",
                         record=RECORD, decimation=DECIMATION)
+    _cosim.cosim_bin()  # builds cosim if out of date: not part of the run
     t0 = time.perf_counter()
     _cosim.run("run", f, "--out", tmp / "out", "--jobs", "1")
     wall = time.perf_counter() - t0

@@ -11,7 +11,7 @@ use crate::closed_loop::Plant;
 use crate::controller::ControllerStateSpace;
 use crate::error::{Result, RotorError};
 use crate::linalg::balance::{balance, scale_in, scale_out};
-use crate::linalg::{expm, psd_factor, van_loan, zoh};
+use crate::linalg::{expm, van_loan, zoh};
 
 /// `(Phi, Qd)` with `Phi = e^{A h}`, `Qd = int_0^h e^{As} Q e^{A^T s} ds`,
 /// stable for stiff `A`.
@@ -82,8 +82,11 @@ pub struct ExactStep {
     pub gamma_osc: DMatrix<f64>,
     /// Exact covariance of the noise accumulated over one step (Van Loan).
     pub noise_cov: DMatrix<f64>,
-    /// `L` with `L L^T = noise_cov`.
+    /// `L` (`n x r`) with `L L^T = noise_cov` but for a residual of trace
+    /// `noise_tail * tr(noise_cov)` ([`noise_factor`]).
     pub noise_factor: DMatrix<f64>,
+    /// Fraction of `tr(noise_cov)` that `noise_factor` leaves out (<= [`NOISE_TAIL`]).
+    pub noise_tail: f64,
 }
 
 impl ExactStep {
@@ -106,9 +109,71 @@ impl ExactStep {
         let gamma_osc = e.view((0, n), (n, 2)).into_owned();
         let gamma_input = e.view((0, n + 2), (n, ni)).into_owned();
         let (_, noise_cov) = noise_covariance(a, noise_q, h);
-        let noise_factor = psd_factor(&noise_cov);
-        Ok(ExactStep { h, phi, gamma_input, gamma_osc, noise_cov, noise_factor })
+        let (noise_factor, noise_tail) = noise_factor(&noise_cov, NOISE_TAIL);
+        Ok(ExactStep { h, phi, gamma_input, gamma_osc, noise_cov, noise_factor, noise_tail })
     }
+}
+
+/// Fraction of `tr(Qd)` the noise factor may leave out. Measured on the
+/// default rotor at `h = 1e-4 s` (full model, 48 states): 34 columns; the
+/// stationary covariance of the sampled loop driven by `L L^T` instead of
+/// `Qd` differs by 7e-10 (relative, Frobenius) at the bearing sensors and
+/// by at most 4e-7 in any state's variance, which is what the symmetric
+/// eigen-root used before achieved through its own rounding (7e-11 and
+/// 4e-7). At 1e-13 it would take 29 columns, but some rotation states'
+/// stationary variances would move by 1e-4.
+pub const NOISE_TAIL: f64 = 1e-15;
+
+/// Tie band of the pivot choice in [`noise_factor`], relative to the
+/// largest remaining variance.
+const PIVOT_BAND: f64 = 1e-6;
+
+/// A low-rank factor `L` (`n x r`) of a covariance `q`: `L L^T = q` up to a
+/// positive semidefinite residual whose trace is at most `tail * tr(q)`,
+/// and that fraction.
+///
+/// Why low rank: the noise enters through the 8 disc forces, and in SI
+/// units the states the forces reach only through integration (positions,
+/// rotations) receive a per-step variance 1e-8..1e-12 times that of the
+/// velocities, so a few dozen directions carry all of `tr(Qd)` but
+/// `tail`. A step then draws `r` Gaussians and multiplies `n x r`
+/// instead of `n x n`.
+///
+/// Why pivoted Cholesky (largest remaining variance first, the first of
+/// near-equal ones): the factor is a continuous function of `q` as long
+/// as the pivot order holds, which it does under rounding-level changes
+/// (`h` one ulp off) because ties, such as the y/z pairs of the symmetric
+/// rotor, are broken by index within a band of [`PIVOT_BAND`]. An
+/// eigen-factor `V sqrt(Lambda)` would flip with the signs and rotate
+/// within the near-degenerate pairs the eigen-solver returns.
+///
+/// Non-finite `q` gives a NaN column (the caller's `Qd` was already garbage).
+pub fn noise_factor(q: &DMatrix<f64>, tail: f64) -> (DMatrix<f64>, f64) {
+    let n = q.nrows();
+    assert!(q.is_square(), "noise_factor: matrix must be square");
+    if !q.iter().all(|v| v.is_finite()) {
+        return (DMatrix::from_element(n, 1, f64::NAN), f64::NAN);
+    }
+    let mut r = (q + q.transpose()) * 0.5;
+    let total: f64 = (0..n).map(|i| r[(i, i)].max(0.0)).sum();
+    let mut cols: Vec<DVector<f64>> = Vec::new();
+    let mut rest = total;
+    while cols.len() < n && rest > tail * total {
+        let big = (0..n).map(|i| r[(i, i)]).fold(0.0, f64::max);
+        if big <= 0.0 {
+            break;
+        }
+        let Some(p) = (0..n).find(|&i| r[(i, i)] >= big * (1.0 - PIVOT_BAND)) else { break };
+        let c = r.column(p) / r[(p, p)].sqrt();
+        r -= &c * c.transpose();
+        // The pivot's row and column are exactly zero in the exact Schur complement.
+        r.row_mut(p).fill(0.0);
+        r.column_mut(p).fill(0.0);
+        cols.push(c);
+        rest = (0..n).map(|i| r[(i, i)].max(0.0)).sum();
+    }
+    let l = if cols.is_empty() { DMatrix::zeros(n, 0) } else { DMatrix::from_columns(&cols) };
+    (l, if total > 0.0 { rest / total } else { 0.0 })
 }
 
 fn check_step(h: f64) -> Result<()> {
@@ -165,4 +230,105 @@ pub fn plant_step(plant: &Plant, unbalance: &[Unbalance; 4], noise: &NoiseSpec, 
     let b_osc = &plant.b_force * unbalance_force_map(unbalance, plant.speed_rad_s);
     let q = force_noise_q(&plant.b_force, noise.force_intensity_n2_s);
     ExactStep::new(&plant.a, &plant.b_current, &b_osc, &q, plant.speed_rad_s, h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::correlation::stationary_covariance_discrete;
+    use crate::{Model, RotorAmbSystem};
+
+    fn rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+        (a - b).norm() / b.norm()
+    }
+
+    #[test]
+    fn factor_reproduces_the_exact_noise_covariance() {
+        let sys = RotorAmbSystem::default_rotor().unwrap();
+        for model in [Model::Full, Model::Reduced] {
+            let plant = sys.plant(model, sys.spec.operation.speed_rad_s).unwrap();
+            for h in [1e-5, 1e-4, 1e-3] {
+                let s = plant_step(&plant, &sys.unbalance(), &sys.noise(), h).unwrap();
+                let (n, r) = s.noise_factor.shape();
+                let e = rel(&(&s.noise_factor * s.noise_factor.transpose()), &s.noise_cov);
+                eprintln!("{model:?} h = {h:e}: rank {r} of {n}, tail {:.1e}, L L^T vs Qd {e:.1e}", s.noise_tail);
+                assert!(e < 1e-12, "{model:?} h = {h}: L L^T vs Qd {e:e}");
+                assert!(s.noise_tail <= NOISE_TAIL, "{model:?} h = {h}: tail {}", s.noise_tail);
+                let residual = &s.noise_cov - &s.noise_factor * s.noise_factor.transpose();
+                let tail = residual.trace() / s.noise_cov.trace();
+                assert!((tail - s.noise_tail).abs() < 1e-14, "reported tail {} vs residual trace {tail}", s.noise_tail);
+                if model == Model::Full && h == 1e-4 {
+                    assert!(r < n, "the factor should drop the rounding-level directions: rank {r}");
+                }
+            }
+        }
+    }
+
+    /// The sampled loop (Gauss-Seidel, no sensor noise) driven by `L L^T`
+    /// instead of `Qd`: its stationary covariance must not move beyond the
+    /// level the previous full eigen-root reached through rounding.
+    #[test]
+    fn loop_covariance_with_the_factor_equals_the_exact_one() {
+        let sys = RotorAmbSystem::default_rotor().unwrap();
+        let (ctrl, h) = (sys.controller(), 1e-4);
+        let noise = NoiseSpec { force_intensity_n2_s: sys.spec.noise.intensity_n2_s, sensor_intensity_m2_s: 0.0 };
+        let plant = sys.plant(Model::Full, sys.spec.operation.speed_rad_s).unwrap();
+        let p = plant_step(&plant, &[Unbalance::default(); 4], &noise, h).unwrap();
+        let c = ControllerStep::new(&ctrl, h).unwrap();
+        let (np, nc) = (plant.n_states(), ctrl.a.nrows());
+        let gc_cs = &c.gamma * &plant.c_sensor;
+        let mut f = DMatrix::zeros(np + nc, np + nc);
+        let mut g = DMatrix::zeros(np + nc, np);
+        f.view_mut((0, 0), (np, np)).copy_from(&p.phi);
+        f.view_mut((0, np), (np, nc)).copy_from(&(&p.gamma_input * &ctrl.c));
+        f.view_mut((np, 0), (nc, np)).copy_from(&(&gc_cs * &p.phi));
+        f.view_mut((np, np), (nc, nc)).copy_from(&(&c.phi + &gc_cs * &p.gamma_input * &ctrl.c));
+        g.view_mut((0, 0), (np, np)).fill_with_identity();
+        g.view_mut((np, 0), (nc, np)).copy_from(&gc_cs);
+        let stationary = |qd: &DMatrix<f64>| {
+            let q = &g * qd * g.transpose();
+            stationary_covariance_discrete(&f, &((&q + q.transpose()) * 0.5)).unwrap()
+        };
+        let exact = stationary(&p.noise_cov);
+        let got = stationary(&(&p.noise_factor * p.noise_factor.transpose()));
+        let cs = DMatrix::from_fn(4, np + nc, |i, j| if j < np { plant.c_sensor[(i, j)] } else { 0.0 });
+        let e_sensor = rel(&(&cs * &got * cs.transpose()), &(&cs * &exact * cs.transpose()));
+        let e_var = (0..np + nc).map(|i| ((got[(i, i)] - exact[(i, i)]) / exact[(i, i)]).abs()).fold(0.0, f64::max);
+        eprintln!("sensor covariance {e_sensor:.1e}, largest state variance change {e_var:.1e}");
+        assert!(e_sensor < 1e-8 && e_var < 1e-5, "sensor covariance {e_sensor:e}, state variance {e_var:e}");
+    }
+
+    #[test]
+    fn factor_of_a_known_low_rank_covariance() {
+        // Q = G G^T with G 10 x 3 of widely spread scales: rank 3 exactly.
+        let g = DMatrix::from_fn(10, 3, |i, j| ((i * 7 + j * 5) % 11) as f64 - 5.0 + 1e-3 * i as f64) * 1e-4;
+        let q = &g * g.transpose();
+        let (l, tail) = noise_factor(&q, NOISE_TAIL);
+        assert_eq!(l.ncols(), 3);
+        assert!(rel(&(&l * l.transpose()), &q) < 1e-14 && tail < 1e-15);
+        let (l0, t0) = noise_factor(&DMatrix::zeros(5, 5), NOISE_TAIL);
+        assert_eq!((l0.shape(), t0), ((5, 0), 0.0));
+        let mut bad = q.clone();
+        bad[(2, 3)] = f64::NAN;
+        assert!(noise_factor(&bad, NOISE_TAIL).0.iter().all(|v| v.is_nan()));
+    }
+
+    /// Masters that keep time in integer nanoseconds may build the step from
+    /// an `h` a few ulps off: the factor, hence the noise, must follow
+    /// continuously (the pivot order must not flip between the y/z pairs).
+    #[test]
+    fn factor_is_continuous_in_the_step() {
+        let sys = RotorAmbSystem::default_rotor().unwrap();
+        let plant = sys.plant(Model::Full, sys.spec.operation.speed_rad_s).unwrap();
+        let factor = |h: f64| plant_step(&plant, &sys.unbalance(), &sys.noise(), h).unwrap().noise_factor;
+        for h in [1e-4, 5e-5, 2e-4] {
+            let l = factor(h);
+            for ulps in [1i64, -1, 1000] {
+                let l2 = factor(f64::from_bits((h.to_bits() as i64 + ulps) as u64));
+                assert_eq!(l.shape(), l2.shape(), "h = {h}, {ulps} ulps");
+                let e = rel(&l2, &l);
+                assert!(e < 1e-9, "h = {h}, {ulps} ulps: factor moved by {e:e}");
+            }
+        }
+    }
 }

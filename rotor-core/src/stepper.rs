@@ -4,11 +4,14 @@
 //! The FMUs wrap exactly these types, so a loop run through any FMI master
 //! and [`SampledLoop`] compute the same numbers in the same order.
 
+mod kernel;
+
 use crate::closed_loop::Plant;
 use crate::controller::ControllerStateSpace;
-use crate::discrete::{oscillator, plant_step, ControllerStep, ExactStep, NoiseSpec, Unbalance};
+use crate::discrete::{plant_step, ControllerStep, NoiseSpec, Unbalance};
 use crate::error::{Result, RotorError};
-use nalgebra::{DMatrix, DVector};
+use kernel::{OutputMatrix, StepMatrix};
+use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha12Rng;
 use rand_distr::StandardNormal;
@@ -103,6 +106,15 @@ impl PlantState {
     }
 }
 
+/// One cached plant step: `[Phi | Gamma_i | Gamma_o | L]`, multiplied by
+/// `[x; u; o(t); xi]` in one pass (Eq. (12) sampled exactly).
+#[derive(Debug, Clone)]
+struct PlantStep {
+    fused: StepMatrix,
+    /// Columns of the noise factor `L`: Gaussians drawn per step.
+    noise_rank: usize,
+}
+
 /// Steps the plant exactly over any `h` with held currents, the unbalance
 /// oscillator and exact white-noise forces.
 #[derive(Debug, Clone)]
@@ -110,10 +122,15 @@ pub struct PlantStepper {
     plant: Plant,
     unbalance: [Unbalance; 4],
     noise: NoiseSpec,
-    cache: Vec<(u64, ExactStep)>,
-    x: DVector<f64>,
-    scratch: DVector<f64>,
-    xi: DVector<f64>,
+    cache: Vec<(u64, PlantStep)>,
+    /// `[x; u; o; xi]`: the state and this step's inputs, laid out as the
+    /// columns of [`PlantStep::fused`].
+    z: Vec<f64>,
+    next_x: Vec<f64>,
+    sensor: OutputMatrix,
+    disc: OutputMatrix,
+    /// Noise-free sensor displacements of the current state.
+    sensor_clean_m: [f64; 4],
     currents_a: [f64; 4],
     sensor_noise_m: [f64; 4],
     rng: ChaCha12Rng,
@@ -123,13 +140,15 @@ impl PlantStepper {
     pub fn new(plant: Plant, unbalance: [Unbalance; 4], noise: NoiseSpec, seed: u64) -> PlantStepper {
         let n = plant.n_states();
         PlantStepper {
+            sensor: OutputMatrix::new(&plant.c_sensor),
+            disc: OutputMatrix::new(&plant.c_disc),
             plant,
             unbalance,
             noise,
             cache: Vec::new(),
-            x: DVector::zeros(n),
-            scratch: DVector::zeros(n),
-            xi: DVector::zeros(n),
+            z: vec![0.0; n],
+            next_x: vec![0.0; n],
+            sensor_clean_m: [0.0; 4],
             currents_a: [0.0; 4],
             sensor_noise_m: [0.0; 4],
             rng: ChaCha12Rng::seed_from_u64(seed),
@@ -140,6 +159,10 @@ impl PlantStepper {
         &self.plant
     }
 
+    fn n(&self) -> usize {
+        self.next_x.len()
+    }
+
     /// Control currents [A], order y1, y4, z1, z4, held over the next step.
     pub fn set_currents(&mut self, currents_a: [f64; 4]) {
         self.currents_a = currents_a;
@@ -148,106 +171,148 @@ impl PlantStepper {
     /// Advances from `t` to `t + h`. `t` sets the unbalance phase.
     pub fn step(&mut self, t: f64, h: f64) -> Result<()> {
         let (plant, unb, noise) = (&self.plant, &self.unbalance, &self.noise);
-        let i = cached(&mut self.cache, h, || plant_step(plant, unb, noise, h))?;
+        let i = cached(&mut self.cache, h, || {
+            let s = plant_step(plant, unb, noise, h)?;
+            let fused = DMatrix::from_columns(
+                &s.phi.column_iter().chain(s.gamma_input.column_iter()).chain(s.gamma_osc.column_iter()).chain(s.noise_factor.column_iter()).collect::<Vec<_>>(),
+            );
+            Ok(PlantStep { fused: StepMatrix::new(&fused), noise_rank: s.noise_factor.ncols() })
+        })?;
         let s = &self.cache[i].1;
-        for v in self.xi.iter_mut() {
+        let n = self.next_x.len();
+        self.z.resize(s.fused.ncols(), 0.0);
+        // x <- Phi x + Gamma_i u + Gamma_o o(t) + L xi
+        self.z[n..n + 4].copy_from_slice(&self.currents_a);
+        let (sin, cos) = (self.plant.speed_rad_s * t).sin_cos(); // discrete::oscillator
+        self.z[n + 4] = cos;
+        self.z[n + 5] = sin;
+        for v in &mut self.z[n + 6..n + 6 + s.noise_rank] {
             *v = self.rng.sample(StandardNormal);
         }
-        // x <- Phi x + Gamma_i u + Gamma_o o(t) + L xi
-        self.scratch.gemv(1.0, &s.phi, &self.x, 0.0);
-        let u = DVector::from_row_slice(&self.currents_a);
-        self.scratch.gemv(1.0, &s.gamma_input, &u, 1.0);
-        self.scratch.gemv(1.0, &s.gamma_osc, &oscillator(self.plant.speed_rad_s, t), 1.0);
-        self.scratch.gemv(1.0, &s.noise_factor, &self.xi, 1.0);
-        std::mem::swap(&mut self.x, &mut self.scratch);
+        s.fused.mul(&self.z, &mut self.next_x);
+        self.z[..n].copy_from_slice(&self.next_x);
         let sd = (self.noise.sensor_intensity_m2_s / h).sqrt();
         for v in self.sensor_noise_m.iter_mut() {
             let e: f64 = self.rng.sample(StandardNormal);
             *v = sd * e;
         }
-        if !self.x.iter().all(|v| v.is_finite()) {
+        self.update_outputs();
+        if !self.next_x.iter().all(|v| v.is_finite()) {
             return Err(RotorError::Numerical(format!("plant state became non-finite in the step from t = {t} s")));
         }
         Ok(())
     }
 
+    fn update_outputs(&mut self) {
+        let n = self.n();
+        self.sensor.mul(&self.z[..n], &mut self.sensor_clean_m);
+    }
+
     /// Bearing sensor displacements [m] (y1, y4, z1, z4), sensor noise included.
     pub fn sensor_m(&self) -> [f64; 4] {
-        let y = &self.plant.c_sensor * &self.x;
-        std::array::from_fn(|k| y[k] + self.sensor_noise_m[k])
+        std::array::from_fn(|k| self.sensor_clean_m[k] + self.sensor_noise_m[k])
     }
 
     /// `y_d1..y_d4, z_d1..z_d4` [m], then their velocities [m/s].
     pub fn disc_signals(&self) -> [f64; 16] {
-        let y = &self.plant.c_disc * &self.x;
-        std::array::from_fn(|k| y[k])
+        let mut y = [0.0; 16];
+        self.disc.mul(&self.z[..self.n()], &mut y);
+        y
     }
 
     pub fn state(&self) -> PlantState {
-        PlantState { x: self.x.as_slice().to_vec(), currents_a: self.currents_a, sensor_noise_m: self.sensor_noise_m, rng: rng_state(&self.rng) }
+        PlantState { x: self.z[..self.n()].to_vec(), currents_a: self.currents_a, sensor_noise_m: self.sensor_noise_m, rng: rng_state(&self.rng) }
     }
 
     pub fn set_state(&mut self, s: &PlantState) -> Result<()> {
-        if s.x.len() != self.x.len() {
-            return Err(RotorError::invalid("plant state", s.x.len(), format!("expected {} states", self.x.len())));
+        let n = self.n();
+        if s.x.len() != n {
+            return Err(RotorError::invalid("plant state", s.x.len(), format!("expected {n} states")));
         }
-        self.x.copy_from_slice(&s.x);
+        self.z[..n].copy_from_slice(&s.x);
         self.currents_a = s.currents_a;
         self.sensor_noise_m = s.sensor_noise_m;
         self.rng = rng_from(&s.rng);
+        self.update_outputs();
         Ok(())
     }
+}
+
+/// One cached controller step: `[Phi | Gamma]` times `[x; y]`.
+#[derive(Debug, Clone)]
+struct CtrlStep {
+    fused: StepMatrix,
 }
 
 /// Steps the controller exactly with the measured displacements held.
 #[derive(Debug, Clone)]
 pub struct ControllerStepper {
     ctrl: ControllerStateSpace,
-    cache: Vec<(u64, ControllerStep)>,
-    x: DVector<f64>,
-    input_m: [f64; 4],
+    cache: Vec<(u64, CtrlStep)>,
+    /// `[x; y]`, as the columns of [`CtrlStep::fused`].
+    z: Vec<f64>,
+    next_x: Vec<f64>,
+    output: OutputMatrix,
+    currents_a: [f64; 4],
 }
 
 impl ControllerStepper {
     pub fn new(ctrl: ControllerStateSpace) -> ControllerStepper {
         let n = ctrl.a.nrows();
-        ControllerStepper { ctrl, cache: Vec::new(), x: DVector::zeros(n), input_m: [0.0; 4] }
+        ControllerStepper { output: OutputMatrix::new(&ctrl.c), ctrl, cache: Vec::new(), z: vec![0.0; n + 4], next_x: vec![0.0; n], currents_a: [0.0; 4] }
+    }
+
+    fn n(&self) -> usize {
+        self.next_x.len()
     }
 
     /// Bearing displacements [m], order y1, y4, z1, z4.
     pub fn set_input(&mut self, y_m: [f64; 4]) {
-        self.input_m = y_m;
+        let n = self.n();
+        self.z[n..].copy_from_slice(&y_m);
     }
 
     pub fn step(&mut self, h: f64) -> Result<()> {
         let ctrl = &self.ctrl;
-        let i = cached(&mut self.cache, h, || ControllerStep::new(ctrl, h))?;
-        let s = &self.cache[i].1;
-        let y = DVector::from_row_slice(&self.input_m);
-        self.x = &s.phi * &self.x + &s.gamma * y;
+        let i = cached(&mut self.cache, h, || {
+            let s = ControllerStep::new(ctrl, h)?;
+            let fused = DMatrix::from_columns(&s.phi.column_iter().chain(s.gamma.column_iter()).collect::<Vec<_>>());
+            Ok(CtrlStep { fused: StepMatrix::new(&fused) })
+        })?;
+        self.cache[i].1.fused.mul(&self.z, &mut self.next_x);
+        let n = self.n();
+        self.z[..n].copy_from_slice(&self.next_x);
+        self.update_outputs();
         Ok(())
+    }
+
+    fn update_outputs(&mut self) {
+        let n = self.n();
+        self.output.mul(&self.z[..n], &mut self.currents_a);
     }
 
     /// Control currents [A] (y1, y4, z1, z4): strictly proper, from the state.
     pub fn currents_a(&self) -> [f64; 4] {
-        let i = &self.ctrl.c * &self.x;
-        std::array::from_fn(|k| i[k])
+        self.currents_a
     }
 
     pub fn states(&self) -> &[f64] {
-        self.x.as_slice()
+        &self.z[..self.n()]
     }
 
     pub fn set_states(&mut self, x: &[f64]) -> Result<()> {
-        if x.len() != self.x.len() {
-            return Err(RotorError::invalid("controller state", x.len(), format!("expected {} states", self.x.len())));
+        let n = self.n();
+        if x.len() != n {
+            return Err(RotorError::invalid("controller state", x.len(), format!("expected {n} states")));
         }
-        self.x.copy_from_slice(x);
+        self.z[..n].copy_from_slice(x);
+        self.update_outputs();
         Ok(())
     }
 
     pub fn input_m(&self) -> [f64; 4] {
-        self.input_m
+        let n = self.n();
+        std::array::from_fn(|k| self.z[n + k])
     }
 }
 

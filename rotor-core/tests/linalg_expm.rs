@@ -156,3 +156,47 @@ fn non_finite_input_gives_nan() {
     let a = DMatrix::from_row_slice(2, 2, &[1.0, f64::NAN, 0.0, 1.0]);
     assert!(expm(&a).iter().all(|x| x.is_nan()));
 }
+
+#[test]
+fn every_pade_degree_on_rotated_damped_oscillators() {
+    // A = Q R Q^T with R block diagonal [[s, w], [-w, s]] (plus one 1x1 block
+    // for odd n), so e^A = Q e^R Q^T with e^R in closed form. n = 19 and 24
+    // leave ragged last blocks in the blocked LU of the Padé solve; the
+    // scales take ||A|| from 1e-4 (degree 3) to 60 (degree 13, squarings).
+    let mut rng = Rng::new(3);
+    for &n in &[19usize, 24] {
+        let q = random_orthogonal(n, &mut rng);
+        for &scale in &[1e-4f64, 3e-3, 0.05, 0.3, 1.0, 3.0, 60.0] {
+            let mut r = DMatrix::<f64>::zeros(n, n);
+            let mut er = DMatrix::<f64>::zeros(n, n);
+            for b in 0..n / 2 {
+                let (s, w) = (
+                    -scale * (0.05 + 0.03 * b as f64),
+                    scale * (1.0 - 0.04 * b as f64),
+                );
+                let k = 2 * b;
+                r[(k, k)] = s;
+                r[(k + 1, k + 1)] = s;
+                r[(k, k + 1)] = w;
+                r[(k + 1, k)] = -w;
+                let m = s.exp();
+                er[(k, k)] = m * w.cos();
+                er[(k + 1, k + 1)] = m * w.cos();
+                er[(k, k + 1)] = m * w.sin();
+                er[(k + 1, k)] = -m * w.sin();
+            }
+            if n % 2 == 1 {
+                r[(n - 1, n - 1)] = -0.5 * scale;
+                er[(n - 1, n - 1)] = (-0.5 * scale).exp();
+            }
+            let a = &q * &r * q.transpose();
+            let e = &q * &er * q.transpose();
+            let err = rel(&expm(&a), &e);
+            // rounding of A itself (eps ||A||) is amplified by e^A's condition ~ ||A||
+            assert!(
+                err < 1e-14 * scale.max(1.0),
+                "n = {n}, scale {scale}: rel err {err:e}"
+            );
+        }
+    }
+}

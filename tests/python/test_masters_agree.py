@@ -157,8 +157,8 @@ def test_accumulated_clock_agrees_with_noise():
 
 def test_noise_realization_is_continuous_in_the_step_size():
     """libcosim keeps time in integer nanoseconds, so its h is one ulp off now and then; the
-    noise factor is the symmetric square root of Qd(h) (linalg/psd.rs), a continuous function
-    of h, so the realization must not change."""
+    noise factor is a pivoted Cholesky factor of Qd(h) (discrete.rs, `noise_factor`), a
+    continuous function of h, so the realization must not change."""
     d = rel_diff(fmpy_run("fmi2", "jacobi", "ns"), fmpy_run("fmi2", "jacobi", "kh"))
     print(f"noise on, Jacobi: ns clock vs k*h {d:.3e}")
     assert d < 1e-9

@@ -7,10 +7,11 @@
 //! dispatch), and the solve is folded into the factorisation by carrying the
 //! right-hand side as extra columns.
 
-use nalgebra::{DMatrix, Dyn, MatrixView};
+use nalgebra::{DMatrix, Dyn, MatrixView, MatrixViewMut};
 
 /// A view with arbitrary row and column strides.
 pub(crate) type StridedView<'a> = MatrixView<'a, f64, Dyn, Dyn, Dyn, Dyn>;
+type StridedViewMut<'a> = MatrixViewMut<'a, f64, Dyn, Dyn, Dyn, Dyn>;
 
 use crate::error::{Result, RotorError};
 
@@ -57,11 +58,33 @@ pub(crate) fn mul_tn(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
     c
 }
 
-/// Induced 1-norm (largest absolute column sum).
+/// Induced 1-norm (largest absolute column sum). Four columns at a time:
+/// each sum is still the plain left-to-right one, but four independent add
+/// chains run in parallel instead of one.
 pub(crate) fn norm1(a: &DMatrix<f64>) -> f64 {
-    a.column_iter()
-        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
-        .fold(0.0, f64::max)
+    let n = a.nrows();
+    if n == 0 {
+        return 0.0;
+    }
+    let mut best = 0.0f64;
+    let mut quads = a.as_slice().chunks_exact(4 * n);
+    for q in quads.by_ref() {
+        let (c0, rest) = q.split_at(n);
+        let (c1, rest) = rest.split_at(n);
+        let (c2, c3) = rest.split_at(n);
+        let mut s = [0.0f64; 4];
+        for i in 0..n {
+            s[0] += c0[i].abs();
+            s[1] += c1[i].abs();
+            s[2] += c2[i].abs();
+            s[3] += c3[i].abs();
+        }
+        best = s.iter().fold(best, |m, &v| m.max(v));
+    }
+    for c in quads.remainder().chunks_exact(n) {
+        best = best.max(c.iter().map(|x| x.abs()).sum::<f64>());
+    }
+    best
 }
 
 /// `(A + A^T) / 2` in place: the solvers' outputs are symmetric in exact
@@ -82,112 +105,208 @@ pub(crate) fn symmetrize(a: &mut DMatrix<f64>) {
 pub(crate) fn solve(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     let n = a.nrows();
     assert!(a.is_square() && b.nrows() == n, "solve: dimension mismatch");
-    let m = b.ncols();
-    let tot = n + m;
-    // Augmented [A | B]: row swaps and the forward substitution then act on B
-    // for free, leaving only U X = B' to do at the end.
-    let mut w = DMatrix::<f64>::zeros(n, tot);
-    w.columns_mut(0, n).copy_from(a);
-    w.columns_mut(n, m).copy_from(b);
+    if n == 0 {
+        return Ok(DMatrix::zeros(0, b.ncols()));
+    }
+    let mut w = Vec::with_capacity(n * (n + b.ncols()));
+    w.extend_from_slice(a.as_slice());
+    w.extend_from_slice(b.as_slice());
+    solve_augmented(n, w)
+}
 
+/// `A X = B` from the column-major augmented buffer `[A | B]` (`n` rows),
+/// for callers that can assemble it without an extra copy.
+///
+/// The right-hand side rides along as extra columns, so row swaps and the
+/// forward substitution reach it through the same trailing `gemm`. Each
+/// finished block row of `[U | Y]` is moved to a row-major buffer: the
+/// triangular solves with the 16x16 diagonal blocks then run along rows of
+/// length ~n (vectorised) instead of along 16-element column pieces, which
+/// made the column-major version spend more time there than in the products.
+/// The operation order per element is the textbook one (ascending `j` in the
+/// forward, descending in the back substitution, true divisions by the
+/// pivots), so the result does not depend on this layout.
+pub(crate) fn solve_augmented(n: usize, mut w: Vec<f64>) -> Result<DMatrix<f64>> {
+    assert!(
+        n > 0 && w.len().is_multiple_of(n) && w.len() >= n * n,
+        "solve: bad buffer"
+    );
+    let tot = w.len() / n;
+    let m = tot - n;
+    // r[i * tot + c]: row i of [U | Y] once its block row is finished
+    let mut r = vec![0.0; n * tot];
+    let mut piv = vec![0usize; n];
     let mut k = 0;
     while k < n {
         let kb = NB.min(n - k);
         let ke = k + kb;
-        {
-            let d = w.as_mut_slice();
-            for j in k..ke {
-                // pivot search in column j
-                let mut p = j;
-                let mut pmax = d[j + j * n].abs();
-                for i in j + 1..n {
-                    let v = d[i + j * n].abs();
-                    if v > pmax {
-                        pmax = v;
-                        p = i;
-                    }
-                }
-                if pmax == 0.0 || !pmax.is_finite() {
-                    return Err(RotorError::Numerical(format!(
-                        "solve: matrix is singular or not finite (pivot {j} of {n} is {pmax})"
-                    )));
-                }
-                if p != j {
-                    for c in 0..tot {
-                        d.swap(j + c * n, p + c * n);
-                    }
-                }
-                let inv = 1.0 / d[j + j * n];
-                for i in j + 1..n {
-                    d[i + j * n] *= inv;
-                }
-                for c in j + 1..ke {
-                    let f = d[j + c * n];
-                    if f != 0.0 {
-                        let (lcol, ccol) = column_pair(d, n, j, c);
-                        for i in j + 1..n {
-                            ccol[i] -= lcol[i] * f;
-                        }
-                    }
-                }
+        factor_panel(&mut w, n, k, ke, &mut piv)?;
+        let (lo, hi) = w.split_at_mut(ke * n);
+        let mt = tot - ke;
+        // the panel's row swaps on the trailing columns, then rows k..ke out
+        for (c, col) in hi.chunks_exact_mut(n).enumerate() {
+            for (j, &p) in piv.iter().enumerate().take(ke).skip(k) {
+                col.swap(j, p);
             }
-            // U12 = L11^{-1} A12 (unit lower triangular, kb rows)
-            for c in ke..tot {
-                for j in k..ke {
-                    let f = d[j + c * n];
-                    if f != 0.0 {
-                        let (lcol, ccol) = column_pair(d, n, j, c);
-                        for i in j + 1..ke {
-                            ccol[i] -= lcol[i] * f;
-                        }
-                    }
+            for i in 0..kb {
+                r[(k + i) * tot + ke + c] = col[k + i];
+            }
+        }
+        for c in k..ke {
+            for i in 0..=(c - k) {
+                r[(k + i) * tot + c] = lo[c * n + k + i];
+            }
+        }
+        // U12 = L11^{-1} A12, one row update at a time
+        for j in 0..kb {
+            let (top, bot) = r.split_at_mut((k + j + 1) * tot);
+            let rj = &top[(k + j) * tot + ke..];
+            for i in j + 1..kb {
+                let f = lo[(k + j) * n + k + i];
+                if f != 0.0 {
+                    let row = (i - j - 1) * tot;
+                    axpy_neg(&mut bot[row + ke..row + tot], rj, f);
                 }
             }
         }
-        if ke < n {
-            // A22 -= L21 * U12 (copies of the thin panels keep the borrow simple)
-            let l21 = w.view((ke, k), (n - ke, kb)).clone_owned();
-            let u12 = w.view((k, ke), (kb, tot - ke)).clone_owned();
-            w.view_mut((ke, ke), (n - ke, tot - ke))
-                .gemm(-1.0, &l21, &u12, 1.0);
+        if ke < n && mt > 0 {
+            // A22 -= L21 * U12
+            let l21 = strided(lo, k * n + ke, (n - ke, kb), (1, n));
+            let u12 = strided(&r, k * tot + ke, (kb, mt), (tot, 1));
+            gemm_sub(&mut strided_mut(hi, ke, (n - ke, mt), (1, n)), &l21, &u12);
         }
         k = ke;
     }
 
-    // Back substitution U X = B', block rows from the bottom.
+    // Back substitution U X = Y on the rows of r, block rows from the bottom.
+    let mut ucopy = vec![0.0; n * NB];
     let mut end = n;
     while end > 0 {
         let k = end.saturating_sub(NB);
-        {
-            let d = w.as_mut_slice();
-            for c in n..tot {
-                for j in (k..end).rev() {
-                    let x = d[j + c * n] / d[j + j * n];
-                    d[j + c * n] = x;
-                    if x != 0.0 {
-                        let (ucol, ccol) = column_pair(d, n, j, c);
-                        for i in k..j {
-                            ccol[i] -= ucol[i] * x;
-                        }
-                    }
+        let kb = end - k;
+        for j in (0..kb).rev() {
+            let (top, bot) = r.split_at_mut((k + j) * tot);
+            let d = bot[k + j];
+            let xj = &mut bot[n..tot];
+            for v in xj.iter_mut() {
+                *v /= d;
+            }
+            let xj = &bot[n..tot];
+            for i in 0..j {
+                let f = top[(k + i) * tot + k + j];
+                if f != 0.0 {
+                    axpy_neg(&mut top[(k + i) * tot + n..(k + i + 1) * tot], xj, f);
                 }
             }
         }
         if k > 0 {
-            let u = w.view((0, k), (k, end - k)).clone_owned();
-            let x = w.view((k, n), (end - k, m)).clone_owned();
-            w.view_mut((0, n), (k, m)).gemm(-1.0, &u, &x, 1.0);
+            // Y[0..k] -= U[0..k, k..end] X[k..end]; the U block is copied out
+            // because it shares rows with the Y being updated.
+            for i in 0..k {
+                ucopy[i * kb..(i + 1) * kb].copy_from_slice(&r[i * tot + k..i * tot + end]);
+            }
+            let u = strided(&ucopy, 0, (k, kb), (kb, 1));
+            let (top, bot) = r.split_at_mut(k * tot);
+            let xk = strided(bot, n, (kb, m), (tot, 1));
+            gemm_sub(&mut strided_mut(top, n, (k, m), (tot, 1)), &u, &xk);
         }
         end = k;
     }
-    Ok(w.columns(n, m).clone_owned())
+    Ok(DMatrix::from_fn(n, m, |i, j| r[i * tot + n + j]))
 }
 
-/// Two distinct columns `j < c` of a column-major buffer, one shared, one mutable.
-fn column_pair(d: &mut [f64], n: usize, j: usize, c: usize) -> (&[f64], &mut [f64]) {
-    debug_assert!(j < c);
-    let (lo, hi) = d.split_at_mut(c * n);
-    (&lo[j * n..(j + 1) * n], &mut hi[..n])
+/// Unblocked LU with partial pivoting of the panel `w[k.., k..ke]`
+/// (column-major, `n` rows); row swaps are applied inside the panel only.
+fn factor_panel(w: &mut [f64], n: usize, k: usize, ke: usize, piv: &mut [usize]) -> Result<()> {
+    for j in k..ke {
+        let col = &w[j * n..(j + 1) * n];
+        let mut p = j;
+        let mut pmax = col[j].abs();
+        for (i, v) in col.iter().enumerate().skip(j + 1) {
+            if v.abs() > pmax {
+                pmax = v.abs();
+                p = i;
+            }
+        }
+        if pmax == 0.0 || !pmax.is_finite() {
+            return Err(RotorError::Numerical(format!(
+                "solve: matrix is singular or not finite (pivot {j} of {n} is {pmax})"
+            )));
+        }
+        piv[j] = p;
+        if p != j {
+            for c in k..ke {
+                w.swap(c * n + j, c * n + p);
+            }
+        }
+        let inv = 1.0 / w[j * n + j];
+        for v in &mut w[j * n + j + 1..(j + 1) * n] {
+            *v *= inv;
+        }
+        let (lo, hi) = w.split_at_mut((j + 1) * n);
+        let lcol = &lo[j * n + j + 1..];
+        for ccol in hi.chunks_exact_mut(n).take(ke - j - 1) {
+            let f = ccol[j];
+            if f != 0.0 {
+                axpy_neg(&mut ccol[j + 1..], lcol, f);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `y -= f x` over the common length.
+#[inline]
+fn axpy_neg(y: &mut [f64], x: &[f64], f: f64) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi -= xi * f;
+    }
+}
+
+/// `C -= A B` on strided views. Only products above `SMALL_DIM` go to
+/// nalgebra's `gemm`: its fallback below corrupts memory on views with a
+/// non-unit row stride (seen at n = 19, a 3-row last block).
+fn gemm_sub(c: &mut StridedViewMut<'_>, a: &StridedView<'_>, b: &StridedView<'_>) {
+    let (rows, inner) = a.shape();
+    let cols = b.ncols();
+    if rows > SMALL_DIM && cols > SMALL_DIM && inner > SMALL_DIM {
+        c.gemm(-1.0, a, b, 1.0);
+        return;
+    }
+    for j in 0..cols {
+        for l in 0..inner {
+            let f = b[(l, j)];
+            for i in 0..rows {
+                c[(i, j)] -= a[(i, l)] * f;
+            }
+        }
+    }
+}
+
+/// `(rows, cols)` view of `d[off..]` with `(row, column)` strides.
+fn strided(d: &[f64], off: usize, shape: (usize, usize), st: (usize, usize)) -> StridedView<'_> {
+    StridedView::from_slice_with_strides_generic(
+        &d[off..],
+        Dyn(shape.0),
+        Dyn(shape.1),
+        Dyn(st.0),
+        Dyn(st.1),
+    )
+}
+
+fn strided_mut(
+    d: &mut [f64],
+    off: usize,
+    shape: (usize, usize),
+    st: (usize, usize),
+) -> StridedViewMut<'_> {
+    StridedViewMut::from_slice_with_strides_generic(
+        &mut d[off..],
+        Dyn(shape.0),
+        Dyn(shape.1),
+        Dyn(st.0),
+        Dyn(st.1),
+    )
 }
 
 /// Lower estimate of `||B||_1` for `B = mats[0] * mats[1] * ...` without forming
@@ -196,17 +315,27 @@ fn column_pair(d: &mut [f64], n: usize, j: usize, c: usize) -> (&[f64], &mut [f6
 /// estimate within a small factor is all that matters.
 pub(crate) fn norm1_est_product(mats: &[&DMatrix<f64>]) -> f64 {
     let n = mats[0].ncols();
-    let apply = |x: &nalgebra::DVector<f64>| {
+    // matrix-vector products on slices with two reused buffers
+    let mut buf = vec![0.0; n];
+    let mut apply = |x: &nalgebra::DVector<f64>| {
         let mut y = x.clone();
         for m in mats.iter().rev() {
-            y = *m * y;
+            buf.fill(0.0);
+            for (col, &xj) in m.as_slice().chunks_exact(n).zip(y.iter()) {
+                axpy_neg(&mut buf, col, -xj);
+            }
+            y.as_mut_slice().copy_from_slice(&buf);
         }
         y
     };
-    let apply_t = |x: &nalgebra::DVector<f64>| {
+    let mut buf_t = vec![0.0; n];
+    let mut apply_t = |x: &nalgebra::DVector<f64>| {
         let mut y = x.clone();
         for m in mats.iter() {
-            y = m.tr_mul(&y);
+            for (bj, col) in buf_t.iter_mut().zip(m.as_slice().chunks_exact(n)) {
+                *bj = dot(col, y.as_slice());
+            }
+            y.as_mut_slice().copy_from_slice(&buf_t);
         }
         y
     };
@@ -285,4 +414,49 @@ pub(crate) fn norm1_abs_power(a: &DMatrix<f64>, p: usize, scale: f64) -> f64 {
         std::mem::swap(&mut v, &mut next);
     }
     v.into_iter().fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::testsys::{random_orthogonal, Rng};
+
+    #[test]
+    fn solve_recovers_known_solution_for_every_block_shape() {
+        // A = Q1 diag(1..2) Q2^T has cond 2, so X is recoverable to ~eps;
+        // n runs over full and ragged last blocks (1..5 rows take the
+        // non-gemm path of `gemm_sub`), m over 1, few and many columns.
+        let mut rng = Rng::new(5);
+        for n in (1..=40).chain([79, 80, 81, 97]) {
+            let q1 = random_orthogonal(n, &mut rng);
+            let q2 = random_orthogonal(n, &mut rng);
+            let d = DMatrix::from_fn(n, n, |i, j| {
+                if i == j {
+                    1.0 + i as f64 / n as f64
+                } else {
+                    0.0
+                }
+            });
+            let a = &q1 * d * q2.transpose();
+            for m in [1, 3, n, n + 7] {
+                let x = DMatrix::from_fn(n, m, |i, j| ((3 * i + 5 * j) % 7) as f64 - 3.0 + 0.25);
+                let b = &a * &x;
+                let got = solve(&a, &b).unwrap();
+                let err = (&got - &x).norm() / x.norm();
+                assert!(err < 1e-14, "n = {n}, m = {m}: rel err {err:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn solve_needs_pivoting_and_reports_singularity() {
+        // zero diagonal: only row interchanges make the elimination possible
+        let a = DMatrix::from_row_slice(3, 3, &[0.0, 2.0, 1.0, 1.0, 0.0, 3.0, 4.0, 1.0, 0.0]);
+        let x = DMatrix::from_row_slice(3, 2, &[1.0, -2.0, 0.5, 3.0, -1.0, 0.25]);
+        let got = solve(&a, &(&a * &x)).unwrap();
+        assert!((&got - &x).norm() < 1e-15);
+        let mut s = DMatrix::from_fn(20, 20, |i, j| (i + 2 * j) as f64);
+        s.column_mut(17).fill(0.0);
+        assert!(solve(&s, &DMatrix::identity(20, 20)).is_err());
+    }
 }

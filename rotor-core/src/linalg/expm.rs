@@ -22,7 +22,7 @@
 use nalgebra::DMatrix;
 
 use super::balance::balance;
-use super::dense::{mul, norm1, norm1_abs_power, norm1_est_product, solve};
+use super::dense::{mul, norm1, norm1_abs_power, norm1_est_product, solve_augmented};
 
 /// Padé numerator coefficients b_0..b_m for m = 3, 5, 7, 9, 13.
 const B3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
@@ -81,7 +81,7 @@ pub fn expm(a: &DMatrix<f64>) -> DMatrix<f64> {
     if n == 0 {
         return a.clone();
     }
-    if !a.iter().all(|x| x.is_finite()) {
+    if !a.as_slice().iter().all(|x| x.is_finite()) {
         return DMatrix::from_element(n, n, f64::NAN);
     }
     if is_diagonal(a) {
@@ -90,9 +90,11 @@ pub fn expm(a: &DMatrix<f64>) -> DMatrix<f64> {
     let (ab, d) = balance(a);
     if d.iter().any(|&x| x != 1.0) && norm1(&ab) < norm1(a) {
         let mut e = expm_unbalanced(&ab);
-        for j in 0..n {
-            for i in 0..n {
-                e[(i, j)] *= d[i] / d[j];
+        // D e D^-1; d[i] * (1 / d[j]) is the exact power of two d[i] / d[j]
+        for (col, dj) in e.as_mut_slice().chunks_exact_mut(n).zip(&d) {
+            let inv = 1.0 / dj;
+            for (v, di) in col.iter_mut().zip(&d) {
+                *v *= di * inv;
             }
         }
         return e;
@@ -100,77 +102,225 @@ pub fn expm(a: &DMatrix<f64>) -> DMatrix<f64> {
     expm_unbalanced(a)
 }
 
-/// Al-Mohy & Higham (2009), Algorithm 5.1 with exact norms of the even powers.
-fn expm_unbalanced(a: &DMatrix<f64>) -> DMatrix<f64> {
-    let n = a.nrows();
-    let id = DMatrix::<f64>::identity(n, n);
-    let a_norm = norm1(a);
-    let a2 = mul(a, a);
-    let a4 = mul(&a2, &a2);
-    let a6 = mul(&a2, &a4);
-    let d4 = norm1(&a4).powf(0.25);
-    let d6 = norm1(&a6).powf(1.0 / 6.0);
+/// The even powers of `A`, formed only when a degree test or the chosen
+/// approximant needs them, and their exact 1-norms.
+struct Powers {
+    a2: DMatrix<f64>,
+    a4: Option<DMatrix<f64>>,
+    a6: Option<DMatrix<f64>>,
+    n2: f64,
+    d8: Option<f64>,
+}
 
-    let eta1 = d4.max(d6);
-    if eta1 <= THETA[0].1 && ell(a, a_norm, 3, 1.0) == 0 {
-        return pade_low(a, &[&id, &a2], &B3);
+impl Powers {
+    fn new(a: &DMatrix<f64>) -> Self {
+        let a2 = mul(a, a);
+        let n2 = norm1(&a2);
+        Self {
+            a2,
+            a4: None,
+            a6: None,
+            n2,
+            d8: None,
+        }
     }
-    if eta1 <= THETA[1].1 && ell(a, a_norm, 5, 1.0) == 0 {
-        return pade_low(a, &[&id, &a2, &a4], &B5);
+    fn a4(&mut self) -> &DMatrix<f64> {
+        if self.a4.is_none() {
+            self.a4 = Some(mul(&self.a2, &self.a2));
+        }
+        self.a4.as_ref().unwrap()
     }
-    let d8 = norm1_est_product(&[&a4, &a4]).powf(0.125);
-    let eta3 = d6.max(d8);
-    if eta3 <= THETA[2].1 && ell(a, a_norm, 7, 1.0) == 0 {
-        return pade_low(a, &[&id, &a2, &a4, &a6], &B7);
+    fn a6(&mut self) -> &DMatrix<f64> {
+        if self.a6.is_none() {
+            self.a4();
+            self.a6 = Some(mul(&self.a2, self.a4.as_ref().unwrap()));
+        }
+        self.a6.as_ref().unwrap()
     }
-    if eta3 <= THETA[3].1 && ell(a, a_norm, 9, 1.0) == 0 {
-        let a8 = mul(&a4, &a4);
-        return pade_low(a, &[&id, &a2, &a4, &a6, &a8], &B9);
+    fn d4(&mut self) -> f64 {
+        norm1(self.a4()).powf(0.25)
     }
-    let d10 = norm1_est_product(&[&a4, &a6]).powf(0.1);
+    fn d6(&mut self) -> f64 {
+        norm1(self.a6()).powf(1.0 / 6.0)
+    }
+    /// The Hager estimate of `||A^4 A^4||^(1/8)`, as in the paper.
+    fn d8(&mut self) -> f64 {
+        if self.d8.is_none() {
+            let a4 = self.a4();
+            self.d8 = Some(norm1_est_product(&[a4, a4]).powf(0.125));
+        }
+        self.d8.unwrap()
+    }
+    /// `eta_1 = max(d4, d6) <= theta` (m = 3, 5), settled by submultiplicative
+    /// bounds where they suffice: `d4, d6 <= ||A^2||^(1/2)` and
+    /// `d6 <= (||A^4|| ||A^2||)^(1/6)`. A small step (degree 3) then forms
+    /// only `A^2` for the test, not `A^2, A^4, A^6`.
+    fn eta1_at_most(&mut self, theta: f64) -> bool {
+        if self.n2.sqrt() <= theta {
+            return true;
+        }
+        let d4 = self.d4();
+        if d4 > theta {
+            return false;
+        }
+        let n4 = norm1(self.a4());
+        if (n4 * self.n2).powf(1.0 / 6.0) <= theta {
+            return true;
+        }
+        self.d6() <= theta
+    }
+    /// `eta_3 = max(d6, d8) <= theta` (m = 7, 9); `d8 <= d4` spares the
+    /// estimate when `d4` is already small enough.
+    fn eta3_at_most(&mut self, theta: f64) -> bool {
+        if self.d6() > theta {
+            return false;
+        }
+        self.d4() <= theta || self.d8() <= theta
+    }
+}
+
+/// The Padé degree `m` and, for `m = 13`, the number of squarings `s`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Choice {
+    Low(usize),
+    High(i32),
+}
+
+/// Al-Mohy & Higham (2009), Algorithm 5.1 with exact norms of the even
+/// powers up to `A^6` (bounds first, see [`Powers`]) and estimates beyond.
+/// Leaves in `p` the powers the chosen approximant needs.
+fn choose(a: &DMatrix<f64>, a_norm: f64, p: &mut Powers) -> Choice {
+    if p.eta1_at_most(THETA[0].1) && ell(a, a_norm, 3, 1.0) == 0 {
+        return Choice::Low(3);
+    }
+    if p.eta1_at_most(THETA[1].1) && ell(a, a_norm, 5, 1.0) == 0 {
+        p.a4();
+        return Choice::Low(5);
+    }
+    p.a6();
+    if p.eta3_at_most(THETA[2].1) && ell(a, a_norm, 7, 1.0) == 0 {
+        return Choice::Low(7);
+    }
+    if p.eta3_at_most(THETA[3].1) && ell(a, a_norm, 9, 1.0) == 0 {
+        return Choice::Low(9);
+    }
+    let eta3 = p.d6().max(p.d8());
+    let d8 = p.d8();
+    let (a4, a6) = (p.a4.as_ref().unwrap(), p.a6.as_ref().unwrap());
+    let d10 = norm1_est_product(&[a4, a6]).powf(0.1);
     let eta5 = eta3.min(d8.max(d10));
-    let mut s = if eta5 > 0.0 {
+    let s = if eta5 > 0.0 {
         (eta5 / THETA13).log2().ceil().max(0.0) as i32
     } else {
         0
     };
-    s += ell(a, a_norm, 13, 0.5f64.powi(s)) as i32;
+    Choice::High(s + ell(a, a_norm, 13, 0.5f64.powi(s)) as i32)
+}
 
+fn expm_unbalanced(a: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = a.nrows();
+    let a_norm = norm1(a);
+    let mut p = Powers::new(a);
+    let s = match choose(a, a_norm, &mut p) {
+        Choice::Low(3) => return pade_low(a, &[&p.a2], &B3),
+        Choice::Low(5) => return pade_low(a, &[&p.a2, p.a4.as_ref().unwrap()], &B5),
+        Choice::Low(m) => {
+            let (a4, a6) = (p.a4.as_ref().unwrap(), p.a6.as_ref().unwrap());
+            if m == 7 {
+                return pade_low(a, &[&p.a2, a4, a6], &B7);
+            }
+            let a8 = mul(a4, a4);
+            return pade_low(a, &[&p.a2, a4, a6, &a8], &B9);
+        }
+        Choice::High(s) => s,
+    };
+    let (a2, a4, a6) = (&p.a2, p.a4.as_ref().unwrap(), p.a6.as_ref().unwrap());
+
+    // Degree 13 at 2^-s A. The powers of two c^k are folded into the
+    // coefficients and the gemm factors instead of scaling the matrices:
+    // exact, so the result is that of scaling first.
     let c = 0.5f64.powi(s);
-    let (a1, a2, a4, a6) = (a * c, a2 * c.powi(2), a4 * c.powi(4), a6 * c.powi(6));
+    let (c2, c4, c6) = (c.powi(2), c.powi(4), c.powi(6));
     let b = &B13;
-    let u_in = &a6 * b[13] + &a4 * b[11] + &a2 * b[9];
-    let mut u_inner = mul(&a6, &u_in);
-    u_inner += &a6 * b[7] + &a4 * b[5] + &a2 * b[3] + &id * b[1];
-    let u = mul(&a1, &u_inner);
-    let v_in = &a6 * b[12] + &a4 * b[10] + &a2 * b[8];
-    let mut v = mul(&a6, &v_in);
-    v += &a6 * b[6] + &a4 * b[4] + &a2 * b[2] + &id * b[0];
-    let mut r = pade_solve(&u, &v);
+    let mut u_in = DMatrix::zeros(n, n);
+    let mut v_in = DMatrix::zeros(n, n);
+    let mut u_low = DMatrix::zeros(n, n);
+    let mut v_low = DMatrix::zeros(n, n);
+    let it = a6.as_slice().iter().zip(a4.as_slice()).zip(a2.as_slice());
+    let outs = u_in
+        .as_mut_slice()
+        .iter_mut()
+        .zip(v_in.as_mut_slice())
+        .zip(u_low.as_mut_slice().iter_mut().zip(v_low.as_mut_slice()));
+    let (k13, k11, k9) = (b[13] * c6, b[11] * c4, b[9] * c2);
+    let (k12, k10, k8) = (b[12] * c6, b[10] * c4, b[8] * c2);
+    let (k7, k5, k3) = (b[7] * c6, b[5] * c4, b[3] * c2);
+    let (k6, k4, k2) = (b[6] * c6, b[4] * c4, b[2] * c2);
+    for (((x6, x4), x2), ((ui, vi), (ul, vl))) in it.zip(outs) {
+        *ui = x6 * k13 + x4 * k11 + x2 * k9;
+        *vi = x6 * k12 + x4 * k10 + x2 * k8;
+        *ul = x6 * k7 + x4 * k5 + x2 * k3;
+        *vl = x6 * k6 + x4 * k4 + x2 * k2;
+    }
+    for i in 0..n {
+        u_low[(i, i)] += b[1];
+        v_low[(i, i)] += b[0];
+    }
+    // U = A (A6 u_in + u_low), V = A6 v_in + v_low (all at scale c). The
+    // products are formed before the low terms are added: with beta = 1
+    // nalgebra's small-size path would sum in another order.
+    let mut u_inner = DMatrix::zeros(n, n);
+    u_inner.gemm(c6, a6, &u_in, 0.0);
+    add_assign(&mut u_inner, &u_low);
+    let mut v = u_low; // buffer reuse, overwritten (beta = 0)
+    v.gemm(c6, a6, &v_in, 0.0);
+    add_assign(&mut v, &v_low);
+    let mut u = u_in;
+    u.gemm(c, a, &u_inner, 0.0);
+    let mut r = pade_solve(u, v);
+    let mut tmp = v_in;
     for _ in 0..s {
-        r = mul(&r, &r);
+        tmp.gemm(1.0, &r, &r, 0.0);
+        std::mem::swap(&mut r, &mut tmp);
     }
     r
 }
 
-/// r_m(A) for m <= 9 from the even powers `[I, A^2, A^4, ...]`.
+/// r_m(A) for m <= 9 from the even powers `[A^2, A^4, ...]` (the identity
+/// is implicit).
 fn pade_low(a: &DMatrix<f64>, pows: &[&DMatrix<f64>], b: &[f64]) -> DMatrix<f64> {
     let n = a.nrows();
     let mut u_inner = DMatrix::zeros(n, n);
     let mut v = DMatrix::zeros(n, n);
-    for (k, p) in pows.iter().enumerate() {
-        u_inner += *p * b[2 * k + 1];
-        v += *p * b[2 * k];
+    for i in 0..n {
+        u_inner[(i, i)] = b[1];
+        v[(i, i)] = b[0];
     }
-    let u = mul(a, &u_inner);
-    pade_solve(&u, &v)
+    for (k, p) in pows.iter().enumerate() {
+        let (bu, bv) = (b[2 * k + 3], b[2 * k + 2]);
+        let ui_vi = u_inner.as_mut_slice().iter_mut().zip(v.as_mut_slice());
+        for ((ui, vi), x) in ui_vi.zip(p.as_slice()) {
+            *ui += x * bu;
+            *vi += x * bv;
+        }
+    }
+    let mut u = DMatrix::zeros(n, n);
+    u.gemm(1.0, a, &u_inner, 0.0);
+    pade_solve(u, v)
 }
 
-/// `(V - U)^{-1} (V + U)`.
-fn pade_solve(u: &DMatrix<f64>, v: &DMatrix<f64>) -> DMatrix<f64> {
-    let p = v + u;
-    let q = v - u;
-    solve(&q, &p).unwrap_or_else(|_| DMatrix::from_element(u.nrows(), u.ncols(), f64::NAN))
+/// `(V - U)^{-1} (V + U)`, with `[V - U | V + U]` assembled straight into
+/// the solver's buffer.
+fn pade_solve(u: DMatrix<f64>, v: DMatrix<f64>) -> DMatrix<f64> {
+    let n = u.nrows();
+    let mut w = vec![0.0; 2 * n * n];
+    let (q, p) = w.split_at_mut(n * n);
+    let uv = u.as_slice().iter().zip(v.as_slice());
+    for ((qi, pi), (ui, vi)) in q.iter_mut().zip(p.iter_mut()).zip(uv) {
+        *qi = vi - ui;
+        *pi = vi + ui;
+    }
+    solve_augmented(n, w).unwrap_or_else(|_| DMatrix::from_element(n, n, f64::NAN))
 }
 
 /// Al-Mohy & Higham (2009) eq. (5.1): how many extra squarings the backward
@@ -199,7 +349,95 @@ fn ell(a: &DMatrix<f64>, a_norm: f64, m: usize, scale: f64) -> u32 {
     }
 }
 
+/// `x += y` elementwise on the column-major storage.
+fn add_assign(x: &mut DMatrix<f64>, y: &DMatrix<f64>) {
+    for (xi, yi) in x.as_mut_slice().iter_mut().zip(y.as_slice()) {
+        *xi += yi;
+    }
+}
+
 fn is_diagonal(a: &DMatrix<f64>) -> bool {
     let n = a.nrows();
-    (0..n).all(|j| (0..n).all(|i| i == j || a[(i, j)] == 0.0))
+    a.as_slice()
+        .chunks_exact(n)
+        .enumerate()
+        .all(|(j, col)| col.iter().enumerate().all(|(i, &x)| i == j || x == 0.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::testsys::{random_orthogonal, Rng};
+
+    /// The degree choice as before the lazy powers: every `A^2, A^4, A^6`
+    /// formed and `d4, d6` taken exactly, no bounds.
+    fn choose_eager(a: &DMatrix<f64>) -> Choice {
+        let a_norm = norm1(a);
+        let a2 = mul(a, a);
+        let a4 = mul(&a2, &a2);
+        let a6 = mul(&a2, &a4);
+        let d4 = norm1(&a4).powf(0.25);
+        let d6 = norm1(&a6).powf(1.0 / 6.0);
+        let eta1 = d4.max(d6);
+        if eta1 <= THETA[0].1 && ell(a, a_norm, 3, 1.0) == 0 {
+            return Choice::Low(3);
+        }
+        if eta1 <= THETA[1].1 && ell(a, a_norm, 5, 1.0) == 0 {
+            return Choice::Low(5);
+        }
+        let d8 = norm1_est_product(&[&a4, &a4]).powf(0.125);
+        let eta3 = d6.max(d8);
+        if eta3 <= THETA[2].1 && ell(a, a_norm, 7, 1.0) == 0 {
+            return Choice::Low(7);
+        }
+        if eta3 <= THETA[3].1 && ell(a, a_norm, 9, 1.0) == 0 {
+            return Choice::Low(9);
+        }
+        let d10 = norm1_est_product(&[&a4, &a6]).powf(0.1);
+        let eta5 = eta3.min(d8.max(d10));
+        let s = if eta5 > 0.0 {
+            (eta5 / THETA13).log2().ceil().max(0.0) as i32
+        } else {
+            0
+        };
+        Choice::High(s + ell(a, a_norm, 13, 0.5f64.powi(s)) as i32)
+    }
+
+    #[test]
+    fn lazy_powers_choose_like_eager_powers_for_every_degree() {
+        // normal (orthogonal similarity) and non-normal (triangular coupling,
+        // where ||A^2||^(1/2) overestimates d4 and d6 and the exact powers are
+        // needed) matrices over norms spanning every degree
+        let mut rng = Rng::new(11);
+        let mut seen = std::collections::BTreeSet::new();
+        for &n in &[6usize, 19, 40] {
+            let q = random_orthogonal(n, &mut rng);
+            let base = DMatrix::from_fn(n, n, |i, j| {
+                let g = (((3 * i + 7 * j) % 11) as f64 - 5.0) / 5.0;
+                if j > i {
+                    4.0 * g
+                } else if i == j {
+                    -0.5 + g
+                } else {
+                    0.1 * g
+                }
+            });
+            let normal = &q * DMatrix::from_diagonal(&base.diagonal()) * q.transpose()
+                + (&q * (&base - base.transpose()) * q.transpose()) * 0.5;
+            for m in [&base, &normal] {
+                let m = m / norm1(m);
+                for k in -40..=24 {
+                    let a = &m * 2f64.powf(k as f64 / 4.0);
+                    let lazy = choose(&a, norm1(&a), &mut Powers::new(&a));
+                    let eager = choose_eager(&a);
+                    assert_eq!(lazy, eager, "n = {n}, ||A||_1 = 2^({k}/4)");
+                    seen.insert(match lazy {
+                        Choice::Low(m) => m,
+                        Choice::High(_) => 13,
+                    });
+                }
+            }
+        }
+        assert_eq!(seen.into_iter().collect::<Vec<_>>(), vec![3, 5, 7, 9, 13]);
+    }
 }

@@ -1,0 +1,161 @@
+//! `y = M z` for the steppers' fixed matrices, allocation-free, in blocks of
+//! rows that skip the columns that are zero in the block.
+//!
+//! Why not nalgebra's `gemv`: it walks the matrix column by column through
+//! `y` and takes ~0.7 us for 48 x 48 here, a third of a whole closed-loop
+//! step; holding a block of `y` in registers across all columns is 3-4x
+//! faster. Skipping zero columns per block makes the block-diagonal
+//! controller (four 6 x 6 axes) cost a third of its dense product without
+//! special-casing it.
+//!
+//! Every `y_i` is summed in ascending column order from `+0`, with separate
+//! multiplies and adds (Rust never contracts them into FMAs), so the AVX
+//! path and the portable path give the same bits on every x86-64 and every
+//! other target; skipped entries are exact zeros, whose products would only
+//! have added `±0`.
+
+use nalgebra::DMatrix;
+
+#[derive(Debug, Clone, PartialEq)]
+struct RowBlock<const BLOCK: usize> {
+    row0: usize,
+    /// Rows of this block (the last block may be short).
+    len: usize,
+    /// Columns with a non-zero entry in these rows, ascending.
+    cols: Vec<usize>,
+    /// Their entries, zero-padded to `BLOCK`.
+    data: Vec<[f64; BLOCK]>,
+}
+
+/// `BLOCK` rows are summed at once. Each column adds a dependent multiply
+/// and add to every accumulator, so with few accumulators the loop waits on
+/// the add latency: 24 rows (6 AVX registers) reach the FP throughput of
+/// the 2-core Zen 1 this was measured on (48 x 88: 590 ns at 24, 770 at 8).
+/// Matrices with a few rows (the outputs) take 8.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct BlockedMatrix<const BLOCK: usize> {
+    nrows: usize,
+    ncols: usize,
+    blocks: Vec<RowBlock<BLOCK>>,
+}
+
+/// The step matrices (24 rows and more).
+pub(crate) type StepMatrix = BlockedMatrix<24>;
+/// The output matrices (4 or 16 rows).
+pub(crate) type OutputMatrix = BlockedMatrix<8>;
+
+impl<const BLOCK: usize> BlockedMatrix<BLOCK> {
+    pub(crate) fn new(m: &DMatrix<f64>) -> Self {
+        let (nrows, ncols) = m.shape();
+        let blocks = (0..nrows)
+            .step_by(BLOCK)
+            .map(|row0| {
+                let len = BLOCK.min(nrows - row0);
+                let cols: Vec<usize> = (0..ncols).filter(|&j| (row0..row0 + len).any(|i| m[(i, j)] != 0.0)).collect();
+                let data = cols.iter().map(|&j| std::array::from_fn(|i| if i < len { m[(row0 + i, j)] } else { 0.0 })).collect();
+                RowBlock { row0, len, cols, data }
+            })
+            .collect();
+        BlockedMatrix { nrows, ncols, blocks }
+    }
+
+    pub(crate) fn ncols(&self) -> usize {
+        self.ncols
+    }
+
+    /// `y = M z`.
+    pub(crate) fn mul(&self, z: &[f64], y: &mut [f64]) {
+        assert!(z.len() == self.ncols && y.len() == self.nrows, "BlockedMatrix::mul: shapes");
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx") {
+                // SAFETY: the CPU has AVX (checked just above).
+                unsafe { self.mul_avx(z, y) };
+                return;
+            }
+        }
+        self.mul_portable(z, y);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn mul_avx(&self, z: &[f64], y: &mut [f64]) {
+        self.mul_portable(z, y);
+    }
+
+    #[inline(always)]
+    fn mul_portable(&self, z: &[f64], y: &mut [f64]) {
+        for b in &self.blocks {
+            let mut acc = [0.0f64; BLOCK];
+            for (col, &j) in b.data.iter().zip(&b.cols) {
+                let zj = z[j];
+                for i in 0..BLOCK {
+                    acc[i] += col[i] * zj;
+                }
+            }
+            y[b.row0..b.row0 + b.len].copy_from_slice(&acc[..b.len]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The textbook sum, in the same order.
+    fn reference(m: &DMatrix<f64>, z: &[f64]) -> Vec<f64> {
+        (0..m.nrows()).map(|i| (0..m.ncols()).fold(0.0, |acc, j| acc + m[(i, j)] * z[j])).collect()
+    }
+
+    fn pseudo_random(n: usize, seed: u64) -> Vec<f64> {
+        let mut x = seed;
+        (0..n)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            })
+            .collect()
+    }
+
+    #[test]
+    fn equals_the_ordered_scalar_sum_bit_for_bit() {
+        for (rows, cols) in [(48, 82), (24, 28), (4, 48), (16, 48), (1, 1), (9, 3), (0, 5)] {
+            let v = pseudo_random(rows * cols, (rows * 131 + cols) as u64 + 1);
+            // Zero out a block-diagonal-ish pattern to exercise the column skipping.
+            let m = DMatrix::from_fn(rows, cols, |i, j| if (i / 6 + j / 7) % 3 == 1 { 0.0 } else { v[i + rows * j] * 10f64.powi((j % 9) as i32 - 4) });
+            let z = pseudo_random(cols, 7);
+            let want = reference(&m, &z);
+            let k = BlockedMatrix::<8>::new(&m);
+            let k24 = BlockedMatrix::<24>::new(&m);
+            let mut y24 = vec![f64::NAN; rows];
+            k24.mul(&z, &mut y24);
+            let mut y = vec![f64::NAN; rows];
+            k.mul(&z, &mut y);
+            let mut y_portable = vec![f64::NAN; rows];
+            k.mul_portable(&z, &mut y_portable);
+            for i in 0..rows {
+                assert_eq!(y[i].to_bits(), want[i].to_bits(), "{rows}x{cols} row {i}");
+                assert_eq!(y_portable[i].to_bits(), want[i].to_bits(), "{rows}x{cols} row {i} (portable)");
+                assert_eq!(y24[i].to_bits(), want[i].to_bits(), "{rows}x{cols} row {i} (24-row blocks)");
+            }
+        }
+    }
+
+    #[test]
+    fn skips_the_zero_columns_of_each_block() {
+        let mut m = DMatrix::zeros(24, 28);
+        for ax in 0..4 {
+            for i in 0..6 {
+                for j in 0..6 {
+                    m[(6 * ax + i, 6 * ax + j)] = 1.0;
+                }
+                m[(6 * ax + i, 24 + ax)] = 1.0;
+            }
+        }
+        let k = BlockedMatrix::<8>::new(&m);
+        let work: usize = k.blocks.iter().map(|b| b.cols.len()).sum();
+        assert_eq!(work, 3 * 14, "rows 0-7 see axes 0 and 1, and so on");
+    }
+}
