@@ -1,11 +1,11 @@
 //! From the four MSDs to a verdict.
 //!
 //! Detection: network `i` alarms when its MSD exceeds the upper prediction
-//! bound of healthy MSDs at level `alpha / 4` ([`MsdStats::threshold`]); the
-//! run is faulty when any network alarms. The family-wise false-alarm rate
-//! is then at most `alpha` (Bonferroni; at least `alpha / 4`, as the four
-//! MSDs are positively correlated), under the model that ln MSD of healthy
-//! runs is Gaussian.
+//! bound of healthy MSDs at level `alpha / k` ([`MsdStats::threshold`]); with
+//! a model-based baseline the fit's statistic ([`crate::signature`]) is a
+//! fifth test at the same level (`k = 5`, else 4). The run is faulty when any
+//! test alarms. The family-wise false-alarm rate is then at most `alpha`
+//! (Bonferroni), under the model that ln MSD of healthy runs is Gaussian.
 //!
 //! Location (paper, Figs. 6-14): segment s1 is watched by A1+A2, s2 by
 //! A2+A3, s3 by A3+A4. With the relative excess `d_i = max(0, MSD_i /
@@ -22,7 +22,14 @@
 //! the chosen pair explains. A second pair scoring at least `AMBIGUOUS` of
 //! the best is reported as an alternative.
 //!
-//! Next to an inner disc (d2, d3) the segment is a coin toss: a fault in s1
+//! `--near-share` and `--ambiguous` set `NEAR_SHARE` and `AMBIGUOUS`.
+//!
+//! The default location method is the model-based fit of
+//! [`crate::signature`] (`--locate model`): on this rotor the MSD rule cannot
+//! place s1 and s3 faults, which load A2/A3 more than A1/A4 (see there). The
+//! rule above stays available as `--locate msd` and is always reported.
+//!
+//! Next to an inner disc (d2, d3) the segment is a coin toss for the rule: a fault in s1
 //! near d2 and one in s2 near d2 give the same MSD pattern (largest at A2,
 //! then A3, then A1: the synthetic paper campaign, docs/diagnose.md). Such a
 //! verdict names the disc, gives the mirrored location across it as the
@@ -30,11 +37,38 @@
 
 use serde::Serialize;
 
+use crate::error::Result;
 use crate::features::RunFeatures;
 use crate::model::Model;
+use crate::signature::{self, Bank, ModelFit};
 
 pub const NEAR_SHARE: f64 = 0.65;
 pub const AMBIGUOUS: f64 = 0.8;
+
+/// How a detected fault is located.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Locate {
+    /// Fit of the Ljapunov-predicted fault signatures (module `signature`).
+    Model,
+    /// The paper's rule on the four MSDs.
+    Msd,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocateOptions {
+    pub method: Locate,
+    /// MSD rule: left share of a pair's excess at or above which the fault is near the left disc.
+    pub near_share: f64,
+    /// MSD rule: a second pair scoring this fraction of the best is an alternative.
+    pub ambiguous: f64,
+}
+
+impl Default for LocateOptions {
+    fn default() -> Self {
+        LocateOptions { method: Locate::Model, near_share: NEAR_SHARE, ambiguous: AMBIGUOUS }
+    }
+}
 
 #[derive(Debug, Clone, Serialize)]
 pub struct NetResult {
@@ -126,6 +160,13 @@ pub struct Verdict {
     /// `(1 - p) x share`; 0 when healthy.
     pub confidence: f64,
     pub share: f64,
+    /// The MSD rule's location, whichever method chose `location`.
+    pub msd_location: Option<Location>,
+    /// The model-based fit, when the model carries a healthy baseline.
+    pub model_fit: Option<ModelFit>,
+    /// The model-based statistic alone exceeds its threshold.
+    pub model_alarm: bool,
+    pub method: Locate,
 }
 
 impl Verdict {
@@ -134,8 +175,14 @@ impl Verdict {
             None => format!("healthy (no network above its threshold; p = {:.3})", self.p_value),
             Some(l) => {
                 let mut s = format!("FAULT in {} (confidence {:.2}, p = {:.2e})", l.describe(), self.confidence, self.p_value);
+                let model_based = self.method == Locate::Model && self.model_fit.is_some();
+                if let (true, Some(h)) = (model_based, self.model_fit.as_ref().and_then(|f| f.hypotheses.first())) {
+                    s.push_str(&format!(", severity: xi ~ {:.2} over L_d = 0.02 m", h.xi));
+                }
                 if let Some(a) = &self.alternative {
-                    if l.mirrored().is_some() {
+                    if model_based {
+                        s.push_str(&format!("; runner-up {}", a.describe()));
+                    } else if l.mirrored().is_some() {
                         s.push_str(&format!("; next to inner disc d{}, equally {}", l.near_disc().unwrap_or(0), a.describe()));
                     } else {
                         s.push_str(&format!("; also consistent with {}", a.describe()));
@@ -147,13 +194,13 @@ impl Verdict {
     }
 }
 
-fn locate(d: &[f64], pair: usize) -> Location {
+fn locate(d: &[f64], pair: usize, near_share: f64) -> Location {
     let (dl, dr) = (d[pair], d[pair + 1]);
     let score = dl + dr;
     let left_share = if score > 0.0 { dl / score } else { 0.5 };
-    let position = if left_share >= NEAR_SHARE {
+    let position = if left_share >= near_share {
         Position::NearLeft
-    } else if left_share <= 1.0 - NEAR_SHARE {
+    } else if left_share <= 1.0 - near_share {
         Position::NearRight
     } else {
         Position::Centre
@@ -166,16 +213,39 @@ pub fn msds(model: &Model, run: &RunFeatures) -> Vec<f64> {
     model.networks.iter().zip(&run.nets).map(|(net, s)| net.msd(s)).collect()
 }
 
-/// The verdict on one run's features. `false_alarm` overrides the model's.
-pub fn diagnose(model: &Model, run: &RunFeatures, false_alarm: Option<f64>) -> Verdict {
-    from_msds(model, &msds(model, run), false_alarm)
+/// The verdict on one run's features. `false_alarm` overrides the model's;
+/// `bank` (the oracle for the model's features) enables `--locate model`.
+pub fn diagnose(model: &Model, run: &RunFeatures, false_alarm: Option<f64>, lo: &LocateOptions, bank: Option<&Bank>) -> Result<Verdict> {
+    let fit = match (bank, &model.signature) {
+        (Some(b), Some(base)) => Some(signature::fit(b, base, &model.features, run)?),
+        _ => None,
+    };
+    Ok(from_msds(model, &msds(model, run), false_alarm, lo, fit))
+}
+
+/// The oracle bank for a model, if it carries a healthy baseline.
+pub fn bank_for(model: &Model) -> Result<Option<Bank>> {
+    match &model.signature {
+        Some(base) => Ok(Some(Bank::build(&base.rotor, &model.features, model.dt_s)?)),
+        None => Ok(None),
+    }
+}
+
+fn position_named(name: &str) -> Position {
+    match name {
+        "near-left" => Position::NearLeft,
+        "near-right" => Position::NearRight,
+        _ => Position::Centre,
+    }
 }
 
 /// The verdict on given MSDs (e.g. a training run's cross-validated ones).
-pub fn from_msds(model: &Model, msds: &[f64], false_alarm: Option<f64>) -> Verdict {
+pub fn from_msds(model: &Model, msds: &[f64], false_alarm: Option<f64>, lo: &LocateOptions, fit: Option<ModelFit>) -> Verdict {
     let alpha = false_alarm.unwrap_or(model.healthy.false_alarm);
     let nn = model.networks.len();
-    let per = alpha / nn as f64;
+    // The model-based statistic is a fifth test when present (Bonferroni).
+    let tests = nn + usize::from(fit.is_some());
+    let per = alpha / tests as f64;
     let networks: Vec<NetResult> = model
         .networks
         .iter()
@@ -186,25 +256,44 @@ pub fn from_msds(model: &Model, msds: &[f64], false_alarm: Option<f64>) -> Verdi
             NetResult { name: net.name.clone(), msd, healthy_msd: st.typical(), threshold, p_value: st.p_value(msd), alarm: msd > threshold }
         })
         .collect();
-    let p_min = networks.iter().map(|n| n.p_value).fold(1.0f64, f64::min);
-    let p_value = (nn as f64 * p_min).min(1.0);
-    let faulty = networks.iter().any(|n| n.alarm);
-    let mut verdict = Verdict { networks, faulty, false_alarm: alpha, p_value, location: None, alternative: None, confidence: 0.0, share: 0.0 };
+    let model_p = fit.as_ref().map_or(1.0, |f| f.p_value);
+    let p_min = networks.iter().map(|n| n.p_value).fold(model_p, f64::min);
+    let p_value = (tests as f64 * p_min).min(1.0);
+    let faulty = networks.iter().any(|n| n.alarm) || model_p < per;
+    let mut verdict = Verdict { networks, faulty, false_alarm: alpha, p_value, location: None, alternative: None, confidence: 0.0, share: 0.0, msd_location: None, model_fit: fit, model_alarm: false, method: lo.method };
+    verdict.model_alarm = model_p < per;
     if !faulty || nn < 2 {
         return verdict;
     }
     let d: Vec<f64> = verdict.networks.iter().map(|n| (n.msd / n.healthy_msd - 1.0).max(0.0)).collect();
-    let mut pairs: Vec<Location> = (0..nn - 1).map(|p| locate(&d, p)).collect();
+    let mut pairs: Vec<Location> = (0..nn - 1).map(|p| locate(&d, p, lo.near_share)).collect();
     pairs.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.segment.cmp(&b.segment)));
     let total: f64 = d.iter().sum();
     let best = pairs.remove(0);
     verdict.share = if total > 0.0 { best.score / total } else { 0.0 };
     verdict.confidence = (1.0 - p_value) * verdict.share;
-    verdict.alternative = pairs.into_iter().next().filter(|a| a.score >= AMBIGUOUS * best.score);
+    verdict.alternative = pairs.into_iter().next().filter(|a| a.score >= lo.ambiguous * best.score);
     if let Some(m) = best.mirrored() {
         verdict.confidence *= 0.5;
         verdict.alternative = Some(m);
     }
+    verdict.msd_location = Some(best.clone());
     verdict.location = Some(best);
+    if lo.method == Locate::Model {
+        if let Some(fit) = &verdict.model_fit {
+            let as_location = |h: &signature::Hypothesis| Location {
+                segment: h.segment,
+                position: position_named(h.position),
+                left_share: f64::NAN,
+                score: fit.misfit_healthy - h.misfit,
+            };
+            let best = &fit.hypotheses[0];
+            verdict.location = Some(as_location(best));
+            verdict.confidence = (1.0 - p_value) * best.probability;
+            verdict.share = best.probability;
+            // The runner-up when it keeps at least a tenth of the best's odds.
+            verdict.alternative = fit.hypotheses.get(1).filter(|h| h.probability >= 0.1 * best.probability).map(as_location);
+        }
+    }
     verdict
 }

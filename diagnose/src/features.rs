@@ -204,35 +204,60 @@ pub fn correlate_run(run: &Run, map: &ColumnMap, signals: &[String], pairs: &[(u
     Ok((c, axis))
 }
 
-pub fn extract(run: &Run, map: &ColumnMap, spec: &FeatureSpec) -> Result<RunFeatures> {
-    spec.check()?;
-    let signals = spec.signals();
-    let index: BTreeMap<&str, usize> = signals.iter().enumerate().map(|(i, s)| (s.as_str(), i)).collect();
-    let mut pairs: Vec<(usize, usize)> = Vec::new();
-    for net in &spec.networks {
-        for t in net.inputs.iter().chain(std::iter::once(&net.output)) {
-            for (a, b) in &t.pairs {
-                let p = (index[a.as_str()], index[b.as_str()]);
-                if !pairs.contains(&p) {
-                    pairs.push(p);
+/// The signals, pairs and correlator options a feature set needs.
+pub struct FeaturePlan {
+    pub signals: Vec<String>,
+    index: BTreeMap<String, usize>,
+    pub pairs: Vec<(usize, usize)>,
+    pub options: CorrOptions,
+}
+
+impl FeaturePlan {
+    pub fn new(spec: &FeatureSpec) -> Result<FeaturePlan> {
+        spec.check()?;
+        let signals = spec.signals();
+        let index: BTreeMap<String, usize> = signals.iter().enumerate().map(|(i, s)| (s.clone(), i)).collect();
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        for net in &spec.networks {
+            for t in net.inputs.iter().chain(std::iter::once(&net.output)) {
+                for (a, b) in &t.pairs {
+                    let p = (index[a], index[b]);
+                    if !pairs.contains(&p) {
+                        pairs.push(p);
+                    }
                 }
             }
         }
+        let options = CorrOptions { max_lag: spec.max_lag(), remove_mean: spec.remove_mean, estimator: spec.estimator };
+        Ok(FeaturePlan { signals, index, pairs, options })
     }
-    let options = CorrOptions { max_lag: spec.max_lag(), remove_mean: spec.remove_mean, estimator: spec.estimator };
+
+    /// A fresh streaming correlator for the plan's signals (row order = `signals`).
+    pub fn correlator(&self) -> Correlator {
+        Correlator::new(self.signals.len(), &self.pairs, self.options)
+    }
+
+    /// The networks' samples from finished correlations.
+    pub fn features(&self, spec: &FeatureSpec, c: &Correlations, name: &str, dt: f64) -> RunFeatures {
+        let value = |t: &Term, k: usize| -> f64 {
+            let s: f64 = t.pairs.iter().map(|(a, b)| c.get(self.index[a], self.index[b]).expect("pair computed")[k * spec.decimate]).sum();
+            s / t.pairs.len() as f64
+        };
+        let nets = spec
+            .networks
+            .iter()
+            .map(|net| NetSamples {
+                x: (0..spec.lags).map(|k| net.inputs.iter().map(|t| value(t, k)).collect()).collect(),
+                y: (0..spec.lags).map(|k| value(&net.output, k)).collect(),
+            })
+            .collect();
+        RunFeatures { name: name.to_string(), dt, n: c.n, nets }
+    }
+}
+
+pub fn extract(run: &Run, map: &ColumnMap, spec: &FeatureSpec) -> Result<RunFeatures> {
+    let plan = FeaturePlan::new(spec)?;
     // The networks see every lag: at least twice the largest lag of data.
-    let (c, axis) = correlate_run(run, map, &signals, &pairs, options, spec.skip_s, 2 * (options.max_lag + 1))?;
-    let value = |t: &Term, k: usize| -> f64 {
-        let s: f64 = t.pairs.iter().map(|(a, b)| c.get(index[a.as_str()], index[b.as_str()]).expect("pair computed")[k * spec.decimate]).sum();
-        s / t.pairs.len() as f64
-    };
-    let nets = spec
-        .networks
-        .iter()
-        .map(|net| NetSamples {
-            x: (0..spec.lags).map(|k| net.inputs.iter().map(|t| value(t, k)).collect()).collect(),
-            y: (0..spec.lags).map(|k| value(&net.output, k)).collect(),
-        })
-        .collect();
-    Ok(RunFeatures { name: run.name.clone(), dt: axis.dt, n: c.n, nets })
+    let (c, axis) = correlate_run(run, map, &plan.signals, &plan.pairs, plan.options, spec.skip_s, 2 * (plan.options.max_lag + 1))?;
+    Ok(plan.features(spec, &c, &run.name, axis.dt))
 }

@@ -25,6 +25,7 @@ pub mod nn;
 pub mod npy;
 pub mod plot;
 pub mod runargs;
+pub mod signature;
 pub mod stats;
 pub mod synth;
 pub mod table;

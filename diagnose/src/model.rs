@@ -25,6 +25,10 @@ pub struct Model {
     pub networks: Vec<Network>,
     pub healthy: HealthyStats,
     pub training: TrainingInfo,
+    /// Healthy baseline of the model-based location (`signature`); absent in
+    /// models written before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub signature: Option<crate::signature::Baseline>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

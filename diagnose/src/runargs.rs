@@ -3,7 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
+use rotor_core::RotorSpec;
+
 use crate::corr::Estimator;
+use crate::diagnosis::{Locate, LocateOptions};
 use crate::data::{runs_at, ColumnMap, Run};
 use crate::error::{Error, Result};
 use crate::features::{extract, table3, FeatureSpec, Planes, RunFeatures};
@@ -88,4 +91,61 @@ pub fn extract_all(runs: &[Run], map: &ColumnMap, spec: &FeatureSpec) -> Result<
 
 pub fn path_string(p: &Path) -> String {
     p.display().to_string()
+}
+
+/// `--locate`, `--near-share`, `--ambiguous` (detect, report).
+#[derive(Debug, Clone, clap::Args)]
+pub struct LocateArgs {
+    /// How a detected fault is located: `model` fits the Ljapunov-predicted
+    /// signatures of the nine candidate faults (needs a model trained with a
+    /// baseline, the default); `msd` is the paper's rule on the four MSDs.
+    #[arg(long, value_enum, default_value_t = Locate::Model)]
+    pub locate: Locate,
+    /// MSD rule: share of a segment's excess on its left network at or above
+    /// which the fault is near the left disc (at or below 1 - this: near the right).
+    #[arg(long, value_name = "SHARE", default_value_t = crate::diagnosis::NEAR_SHARE)]
+    pub near_share: f64,
+    /// MSD rule: a second segment scoring at least this fraction of the best is reported as an alternative.
+    #[arg(long, value_name = "FRACTION", default_value_t = crate::diagnosis::AMBIGUOUS)]
+    pub ambiguous: f64,
+}
+
+impl LocateArgs {
+    pub fn options(&self) -> Result<LocateOptions> {
+        if !(self.near_share > 0.5 && self.near_share <= 1.0) {
+            return Err(Error::arg("--near-share", self.near_share, "must be in (0.5, 1]"));
+        }
+        if !(self.ambiguous > 0.0 && self.ambiguous <= 1.0) {
+            return Err(Error::arg("--ambiguous", self.ambiguous, "must be in (0, 1]"));
+        }
+        Ok(LocateOptions { method: self.locate, near_share: self.near_share, ambiguous: self.ambiguous })
+    }
+}
+
+/// `--rotor` of the training commands: the rotor model behind the
+/// model-based location's baseline.
+#[derive(Debug, Clone, clap::Args)]
+pub struct BaselineArgs {
+    /// Rotor file (TOML) the model-based location predicts from. Default:
+    /// the shipped rotor (rotors/default.toml).
+    #[arg(long, value_name = "FILE")]
+    pub rotor: Option<PathBuf>,
+    /// Train the networks only (no model-based location baseline).
+    #[arg(long)]
+    pub no_baseline: bool,
+}
+
+impl BaselineArgs {
+    pub fn rotor(&self) -> Result<Option<RotorSpec>> {
+        if self.no_baseline {
+            return Ok(None);
+        }
+        match &self.rotor {
+            None => Ok(Some(RotorSpec::default())),
+            Some(p) => RotorSpec::from_file(p).map(Some).map_err(|e| match e {
+                e @ rotor_core::RotorError::InvalidParameter { .. } => Error::RotorFile { path: p.clone(), source: e },
+                e => Error::Rotor(e),
+            }),
+        }
+    }
 }

@@ -153,8 +153,9 @@ pub fn parallel<T: Send, J: Sync>(jobs: &[J], threads: usize, f: impl Fn(&J) -> 
     out.into_inner().expect("no panics in training").into_iter().map(|r| r.expect("every job ran")).collect()
 }
 
-/// Trains the model: cross-validated healthy MSDs, then the final networks.
-pub fn train(spec: &FeatureSpec, runs: &[RunFeatures], paths: &[String], opts: &TrainOptions) -> Result<Model> {
+/// Trains the model: cross-validated healthy MSDs, then the final networks;
+/// with `rotor`, also the healthy baseline of the model-based location.
+pub fn train(spec: &FeatureSpec, runs: &[RunFeatures], paths: &[String], opts: &TrainOptions, rotor: Option<&rotor_core::RotorSpec>) -> Result<Model> {
     let r = runs.len();
     if r < MIN_RUNS {
         return Err(Error::Diagnosis(format!(
@@ -200,6 +201,13 @@ pub fn train(spec: &FeatureSpec, runs: &[RunFeatures], paths: &[String], opts: &
     }
     let per_network: Vec<MsdStats> = (0..nn).map(|j| MsdStats::from_msds(&cv.iter().map(|m| m[j]).collect::<Vec<_>>())).collect();
     let finals: Vec<Network> = jobs.iter().zip(nets).filter(|((f, _), _)| *f == k).map(|(_, n)| n).collect();
+    let signature = match rotor {
+        Some(rotor) => {
+            let bank = crate::signature::Bank::build(rotor, spec, dt)?;
+            Some(crate::signature::Baseline::from_runs(rotor, spec, &bank, runs))
+        }
+        None => None,
+    };
     Ok(Model {
         format: crate::model::FORMAT.into(),
         version: crate::model::VERSION,
@@ -222,5 +230,6 @@ pub fn train(spec: &FeatureSpec, runs: &[RunFeatures], paths: &[String], opts: &
             runs: runs.iter().zip(paths).map(|(x, p)| (x.name.clone(), p.clone())).collect(),
             samples_per_run: runs.iter().map(|x| x.n).collect(),
         },
+        signature,
     })
 }

@@ -9,12 +9,12 @@ use serde_json::{json, Value};
 
 use crate::common::{check_svg_path, emit, emit_json};
 use crate::data::Run;
-use crate::diagnosis::{diagnose, Verdict};
+use crate::diagnosis::{bank_for, diagnose, Verdict};
 use crate::error::{Error, Result};
 use crate::features::extract;
 use crate::model::Model;
 use crate::plot;
-use crate::runargs::ColumnArgs;
+use crate::runargs::{ColumnArgs, LocateArgs};
 use crate::table::{e, f, Table};
 
 #[derive(Debug, Clone, clap::Args)]
@@ -29,6 +29,8 @@ pub struct Args {
     pub false_alarm: Option<f64>,
     #[command(flatten)]
     pub columns: ColumnArgs,
+    #[command(flatten)]
+    pub locate: LocateArgs,
     /// SVG bar chart of the four MSDs with their thresholds.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
@@ -49,17 +51,22 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         check_svg_path(p)?;
     }
     check_false_alarm(args.false_alarm)?;
+    let lo = args.locate.options()?;
     let model = Model::load(&args.model)?;
     let map = args.columns.load()?;
     let run = Run::from_file(&args.run)?;
     let feats = extract(&run, &map, &model.features)?;
     model.check_dt(&run.path, feats.dt)?;
-    let v = diagnose(&model, &feats, args.false_alarm);
+    let bank = bank_for(&model)?;
+    let v = diagnose(&model, &feats, args.false_alarm, &lo, bank.as_ref())?;
     if args.json {
         emit_json(out, &verdict_json(&run, &v))?;
     } else {
         let mut text = format!("Run {} ({} samples after {} s skipped, dt = {:e} s), model {}\n\n", run.path.display(), feats.n, model.features.skip_s, feats.dt, args.model.display());
         text.push_str(&table(&v).render());
+        if let Some(fit) = &v.model_fit {
+            text.push_str(&model_fit_table(fit).render());
+        }
         text.push_str(&format!("\nverdict: {}\n", v.summary()));
         if let Some(t) = run.true_fault() {
             let num = |v: Option<f64>| v.map_or("-".to_string(), |x| x.to_string());
@@ -90,6 +97,16 @@ pub fn table(v: &Verdict) -> Table {
     t
 }
 
+/// The model-based fit: every candidate, best first.
+pub fn model_fit_table(fit: &crate::signature::ModelFit) -> Table {
+    let mut t = Table::new(&[("candidate", true), ("misfit", false), ("vs healthy", false), ("probability", false), ("xi (0.02 m)", false)]);
+    for h in &fit.hypotheses {
+        t.row(vec![format!("s{} {}", h.segment, h.position), f(h.misfit, 1), f(h.misfit - fit.misfit_healthy, 1), f(h.probability, 3), f(h.xi, 3)]);
+    }
+    t.row(vec!["healthy".into(), f(fit.misfit_healthy, 1), f(0.0, 1), "-".into(), "1".into()]);
+    t
+}
+
 pub fn verdict_json(run: &Run, v: &Verdict) -> Value {
     let msd: serde_json::Map<String, Value> = v.networks.iter().map(|n| (n.name.clone(), json!(n.msd))).collect();
     json!({
@@ -105,8 +122,12 @@ pub fn verdict_json(run: &Run, v: &Verdict) -> Value {
             "confidence": v.confidence,
             "p_value": v.p_value,
             "alternative": v.alternative.as_ref().map(|a| json!({"segment": a.segment_name(), "position": a.position.name()})),
+            "method": v.method,
+            "xi_estimate": v.model_fit.as_ref().filter(|_| v.faulty).map(|m| m.hypotheses[0].xi),
+            "msd_rule": v.msd_location.as_ref().map(|l| json!({"segment": l.segment_name(), "position": l.position.name(), "left_share": l.left_share})),
             "summary": v.summary(),
         },
+        "model_fit": v.model_fit,
         "false_alarm": v.false_alarm,
         "true_fault": run.true_fault().map(|t| json!({"segment": t.segment, "position": t.position, "xi_s": t.xi_s, "xi_b": t.xi_b, "length_m": t.length_m})),
     })

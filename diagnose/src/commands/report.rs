@@ -7,12 +7,12 @@ use serde_json::{json, Value};
 
 use crate::common::{emit, emit_json};
 use crate::data::{runs_at, Run};
-use crate::diagnosis::{diagnose, Verdict};
+use crate::diagnosis::{bank_for, diagnose, Verdict};
 use crate::error::{Error, Result};
 use crate::features::RunFeatures;
 use crate::model::Model;
 use crate::nn::LmOptions;
-use crate::runargs::{extract_all, path_string, ColumnArgs, FeatureArgs};
+use crate::runargs::{extract_all, path_string, BaselineArgs, ColumnArgs, FeatureArgs, LocateArgs};
 use crate::table::{f, Table};
 use crate::training::{train, TrainOptions, MIN_RUNS};
 
@@ -54,6 +54,10 @@ pub struct Args {
     pub no_plots: bool,
     #[command(flatten)]
     pub columns: ColumnArgs,
+    #[command(flatten)]
+    pub locate: LocateArgs,
+    #[command(flatten)]
+    pub baseline: BaselineArgs,
     /// JSON on stdout: {"cases": [{"name", "true_segment", "verdict_segment", "position", "msd": {"A1".."A4"}}]}.
     #[arg(long)]
     pub json: bool,
@@ -86,6 +90,7 @@ fn training_split(runs: &[Run]) -> Vec<bool> {
 
 pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     check_false_alarm(args.false_alarm)?;
+    let lo = args.locate.options()?;
     if !args.dir.is_dir() {
         return Err(Error::data(&args.dir, "not a directory (report reads a campaign directory)"));
     }
@@ -106,7 +111,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         let tr: Vec<RunFeatures> = feats.iter().zip(&trained).filter(|(_, &t)| t).map(|(f, _)| f.clone()).collect();
         let paths: Vec<String> = runs.iter().zip(&trained).filter(|(_, &t)| t).map(|(r, _)| path_string(&r.path)).collect();
         let opts = TrainOptions { seed: args.seed, restarts: args.restarts.max(1), lm: LmOptions::default(), false_alarm: args.false_alarm.unwrap_or(0.05), ..TrainOptions::default() };
-        let model = train(&spec, &tr, &paths, &opts)?;
+        let model = train(&spec, &tr, &paths, &opts, args.baseline.rotor()?.as_ref())?;
         if let Some(p) = &args.save_model {
             model.save(p)?;
         }
@@ -122,13 +127,14 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     for (r, x) in runs.iter().zip(&feats) {
         model.check_dt(&r.path, x.dt)?;
     }
+    let bank = bank_for(&model)?;
     let mut results = Vec::with_capacity(runs.len());
     for ((run, feat), trained) in runs.into_iter().zip(feats).zip(trained) {
-        let mut verdict = diagnose(&model, &feat, args.false_alarm);
+        let mut verdict = diagnose(&model, &feat, args.false_alarm, &lo, bank.as_ref())?;
         // Training cases trained in this call: their honest MSDs are the cross-validated ones.
         if trained && args.train_on_healthy {
             if let Some(cv) = model.healthy.runs.iter().find(|c| c.name == run.name) {
-                verdict = crate::diagnosis::from_msds(&model, &cv.msd, args.false_alarm);
+                verdict = crate::diagnosis::from_msds(&model, &cv.msd, args.false_alarm, &lo, verdict.model_fit.take());
             }
         }
         results.push(CaseResult { run, verdict, trained });
@@ -151,6 +157,11 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
                     "true_segment": c.run.true_fault().and_then(|t| t.segment.clone()),
                     "verdict_segment": c.verdict.location.as_ref().map(|l| l.segment_name()),
                     "position": c.verdict.location.as_ref().map(|l| l.position.name()),
+                    "true_position": c.run.true_fault().and_then(|t| t.position.clone()),
+                    "true_xi_b": c.run.true_fault().and_then(|t| t.xi_b),
+                    "xi_estimate": c.verdict.model_fit.as_ref().filter(|_| c.verdict.faulty).map(|m| m.hypotheses[0].xi),
+                    "method": c.verdict.method,
+                    "msd_rule_segment": c.verdict.msd_location.as_ref().map(|l| l.segment_name()),
                     "msd": msd,
                 })
             })

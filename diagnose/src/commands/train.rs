@@ -10,7 +10,7 @@ use crate::data::Run;
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::nn::LmOptions;
-use crate::runargs::{collect_runs, extract_all, path_string, ColumnArgs, FeatureArgs};
+use crate::runargs::{collect_runs, extract_all, path_string, BaselineArgs, ColumnArgs, FeatureArgs};
 use crate::table::{e, f, Table};
 use crate::training::{train, TrainOptions, MIN_RUNS};
 
@@ -39,6 +39,8 @@ pub struct Args {
     pub false_alarm: f64,
     #[command(flatten)]
     pub columns: ColumnArgs,
+    #[command(flatten)]
+    pub baseline: BaselineArgs,
     /// JSON summary on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -76,6 +78,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         return Err(Error::arg("--false-alarm", args.false_alarm, "must be in (0, 1)"));
     }
     let map = args.columns.load()?;
+    let rotor = args.baseline.rotor()?;
     let (runs, skipped) = healthy_runs(&args.healthy)?;
     if runs.len() < MIN_RUNS {
         return Err(Error::Diagnosis(format!("{} healthy run(s) found in {:?}: training needs at least {MIN_RUNS}", runs.len(), args.healthy)));
@@ -85,7 +88,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let t_feat = t0.elapsed().as_secs_f64();
     let opts = TrainOptions { seed: args.seed, restarts: args.restarts, lm: LmOptions { max_iter: args.max_iter, ..LmOptions::default() }, false_alarm: args.false_alarm, ..TrainOptions::default() };
     let paths: Vec<String> = runs.iter().map(|r| path_string(&r.path)).collect();
-    let model = train(&spec, &feats, &paths, &opts)?;
+    let model = train(&spec, &feats, &paths, &opts, rotor.as_ref())?;
     let t_train = t0.elapsed().as_secs_f64() - t_feat;
     model.save(&args.out)?;
     if args.json {

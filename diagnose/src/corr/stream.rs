@@ -6,7 +6,10 @@
 //! over `[s, s + B + L)`, exact when the FFT length is at least `B + L`.
 //! Sums over blocks are sums of spectra (`conj(A) B`), so the spectra are
 //! accumulated and inverted once at the end. Memory: signals x (B + L)
-//! samples plus pairs x FFT length; `B` is about three times `L`.
+//! samples plus pairs x FFT length / 2 (real signals: half the spectrum);
+//! `B` is about three times `L`. Cost per sample: one FFT per signal (both
+//! factors packed in one complex transform) and about half a complex
+//! multiply-add per pair.
 //!
 //! Mean removal without a second pass: the lagged sums of `x - c` (`c` a
 //! provisional mean, that of the first block, against cancellation) are
@@ -26,14 +29,19 @@ pub struct Correlator {
     options: CorrOptions,
     n_signals: usize,
     pairs: Vec<(usize, usize)>,
+    /// Per signal: (leading factor of a pair, lagged factor of a pair).
+    used: Vec<(bool, bool)>,
     nfft: usize,
+    /// Non-negative frequency bins, `nfft / 2 + 1`: the rest are conjugates (real inputs).
+    bins: usize,
     block: usize,
     fft: Arc<dyn Fft<f64>>,
     ifft: Arc<dyn Fft<f64>>,
     /// Per signal: samples not yet consumed as the leading factor, plus lookahead.
     buf: Vec<Vec<f64>>,
-    /// Accumulated `conj(A) B` per pair.
-    acc: Vec<Vec<Complex<f64>>>,
+    /// Accumulated `conj(A) B` per pair, four times over (see `process`), bins
+    /// `0..bins`, real and imaginary parts apart so that the hot loop vectorises.
+    acc: Vec<Spectrum>,
     /// Provisional means (set at the first block).
     shift: Option<Vec<f64>>,
     /// Totals of the shifted signals.
@@ -41,9 +49,50 @@ pub struct Correlator {
     /// The first `L` shifted samples of each signal.
     head: Vec<Vec<f64>>,
     n: usize,
-    lead: Vec<Vec<Complex<f64>>>,
-    lag: Vec<Vec<Complex<f64>>>,
+    /// Twice the spectra of the current block's leading and lagged factors.
+    lead: Vec<Spectrum>,
+    lag: Vec<Spectrum>,
+    work: Vec<Complex<f64>>,
     scratch: Vec<Complex<f64>>,
+}
+
+/// `s += conj(x) y`, element-wise, the hot loop (pairs x bins per block).
+fn multiply_add(sr: &mut [f64], si: &mut [f64], xr: &[f64], xi: &[f64], yr: &[f64], yi: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX (checked just above).
+        return unsafe { multiply_add_avx(sr, si, xr, xi, yr, yi) };
+    }
+    multiply_add_scalar(sr, si, xr, xi, yr, yi)
+}
+
+/// The same operations four wide: no FMA, so bit-identical to the SSE2 build.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn multiply_add_avx(sr: &mut [f64], si: &mut [f64], xr: &[f64], xi: &[f64], yr: &[f64], yi: &[f64]) {
+    multiply_add_scalar(sr, si, xr, xi, yr, yi)
+}
+
+#[inline(always)]
+fn multiply_add_scalar(sr: &mut [f64], si: &mut [f64], xr: &[f64], xi: &[f64], yr: &[f64], yi: &[f64]) {
+    let n = sr.len();
+    let (si, xr, xi, yr, yi) = (&mut si[..n], &xr[..n], &xi[..n], &yr[..n], &yi[..n]);
+    for k in 0..n {
+        sr[k] += xr[k] * yr[k] + xi[k] * yi[k];
+        si[k] += xr[k] * yi[k] - xi[k] * yr[k];
+    }
+}
+
+#[derive(Clone)]
+struct Spectrum {
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+impl Spectrum {
+    fn zeros(n: usize) -> Spectrum {
+        Spectrum { re: vec![0.0; n], im: vec![0.0; n] }
+    }
 }
 
 impl Correlator {
@@ -51,27 +100,37 @@ impl Correlator {
     pub fn new(n_signals: usize, pairs: &[(usize, usize)], options: CorrOptions) -> Correlator {
         let l = options.max_lag;
         let nfft = (4 * (l + 1)).next_power_of_two().max(1024);
+        let bins = nfft / 2 + 1;
         let block = nfft - l;
         let mut planner = FftPlanner::new();
         let fft = planner.plan_fft_forward(nfft);
         let ifft = planner.plan_fft_inverse(nfft);
         let scratch = vec![Complex::default(); fft.get_inplace_scratch_len().max(ifft.get_inplace_scratch_len())];
+        let mut used = vec![(false, false); n_signals];
+        for &(a, b) in pairs {
+            used[a].0 = true;
+            used[b].1 = true;
+        }
+        let spectra = |u: fn(&(bool, bool)) -> bool| used.iter().map(|x| Spectrum::zeros(if u(x) { bins } else { 0 })).collect();
         Correlator {
             options,
             n_signals,
             pairs: pairs.to_vec(),
             nfft,
+            bins,
             block,
             fft,
             ifft,
             buf: (0..n_signals).map(|_| Vec::with_capacity(block + l)).collect(),
-            acc: vec![vec![Complex::default(); nfft]; pairs.len()],
+            acc: vec![Spectrum::zeros(bins); pairs.len()],
             shift: None,
             total: vec![0.0; n_signals],
             head: vec![Vec::new(); n_signals],
             n: 0,
-            lead: vec![vec![Complex::default(); nfft]; n_signals],
-            lag: vec![vec![Complex::default(); nfft]; n_signals],
+            lead: spectra(|u| u.0),
+            lag: spectra(|u| u.1),
+            used,
+            work: vec![Complex::default(); nfft],
             scratch,
         }
     }
@@ -101,15 +160,20 @@ impl Correlator {
     }
 
     /// Leading factor over `buf[..lead]`, lagged factor over `buf[..lagged]`.
+    ///
+    /// Both factors of a signal are real, so one complex FFT of
+    /// `z = lead + i lag` gives both: with `Z*(-k) = conj(Z(N - k))`,
+    /// `2 LEAD(k) = Z(k) + Z*(-k)` and `2 LAG(k) = -i (Z(k) - Z*(-k))`.
+    /// The factors 2 stay in (the accumulated products are four times the
+    /// true ones; `finish` divides, exactly, by a power of two).
     fn process(&mut self, lead: usize, lagged: usize) {
         let l = self.options.max_lag;
-        let shift = self.shift.get_or_insert_with(|| self.buf.iter().map(|b| if b.is_empty() { 0.0 } else { b.iter().sum::<f64>() / b.len() as f64 }).collect()).clone();
-        let first = self.head[0].is_empty() && self.n_signals > 0;
-        let mut used = vec![(false, false); self.n_signals];
-        for &(a, b) in &self.pairs {
-            used[a].0 = true;
-            used[b].1 = true;
+        if self.shift.is_none() {
+            self.shift = Some(self.buf.iter().map(|b| if b.is_empty() { 0.0 } else { b.iter().sum::<f64>() / b.len() as f64 }).collect());
         }
+        let shift = self.shift.as_ref().expect("set above");
+        let first = self.head[0].is_empty() && self.n_signals > 0;
+        let (nfft, bins) = (self.nfft, self.bins);
         for s in 0..self.n_signals {
             let x = &self.buf[s];
             let c = shift[s];
@@ -117,27 +181,35 @@ impl Correlator {
             if first {
                 self.head[s] = x[..l.min(x.len())].iter().map(|v| v - c).collect();
             }
-            let fill = |dst: &mut Vec<Complex<f64>>, m: usize| {
-                for (d, v) in dst.iter_mut().zip(x[..m].iter()) {
-                    *d = Complex::new(v - c, 0.0);
-                }
-                for d in dst[m..].iter_mut() {
-                    *d = Complex::default();
-                }
-            };
-            if used[s].0 {
-                fill(&mut self.lead[s], lead);
-                self.fft.process_with_scratch(&mut self.lead[s], &mut self.scratch);
+            let (as_lead, as_lag) = self.used[s];
+            if !(as_lead || as_lag) {
+                continue;
             }
-            if used[s].1 {
-                fill(&mut self.lag[s], lagged);
-                self.fft.process_with_scratch(&mut self.lag[s], &mut self.scratch);
+            let w = &mut self.work;
+            for (t, d) in w.iter_mut().enumerate() {
+                let v = if t < lagged { x[t] - c } else { 0.0 };
+                *d = Complex::new(if t < lead && as_lead { v } else { 0.0 }, if as_lag { v } else { 0.0 });
+            }
+            self.fft.process_with_scratch(w, &mut self.scratch);
+            for k in 0..bins {
+                let z = w[k];
+                let zc = w[(nfft - k) % nfft].conj();
+                if as_lead {
+                    let p = z + zc;
+                    self.lead[s].re[k] = p.re;
+                    self.lead[s].im[k] = p.im;
+                }
+                if as_lag {
+                    let m = z - zc;
+                    self.lag[s].re[k] = m.im;
+                    self.lag[s].im[k] = -m.re;
+                }
             }
         }
         for (acc, &(a, b)) in self.acc.iter_mut().zip(&self.pairs) {
-            for ((s, x), y) in acc.iter_mut().zip(&self.lead[a]).zip(&self.lag[b]) {
-                *s += x.conj() * y;
-            }
+            let (x, y) = (&self.lead[a], &self.lag[b]);
+            let (sr, si) = (&mut acc.re[..bins], &mut acc.im[..bins]);
+            multiply_add(sr, si, &x.re[..bins], &x.im[..bins], &y.re[..bins], &y.im[..bins]);
         }
     }
 
@@ -157,9 +229,15 @@ impl Correlator {
         let tail: Vec<Vec<f64>> = self.buf.iter().zip(&shift).map(|(b, c)| b[b.len() - l.min(b.len())..].iter().map(|v| v - c).collect()).collect();
         let centre: Vec<f64> = (0..self.n_signals).map(|s| if self.options.remove_mean { self.total[s] / n as f64 } else { -shift[s] }).collect();
         let mut values = Vec::with_capacity(self.pairs.len());
-        let scale = 1.0 / self.nfft as f64;
-        for (acc, &(a, b)) in self.acc.iter_mut().zip(&self.pairs) {
-            self.ifft.process_with_scratch(acc, &mut self.scratch);
+        // 1/4: the doubled spectra of `process`.
+        let scale = 0.25 / self.nfft as f64;
+        let nfft = self.nfft;
+        for (acc, &(a, b)) in self.acc.iter().zip(&self.pairs) {
+            // The spectrum of a real sequence: Hermitian.
+            for (k, w) in self.work.iter_mut().enumerate() {
+                *w = if k < self.bins { Complex::new(acc.re[k], acc.im[k]) } else { Complex::new(acc.re[nfft - k], -acc.im[nfft - k]) };
+            }
+            self.ifft.process_with_scratch(&mut self.work, &mut self.scratch);
             let (ma, mb) = (centre[a], centre[b]);
             let (mut tail_a, mut head_b) = (0.0, 0.0);
             let mut r = Vec::with_capacity(l + 1);
@@ -168,7 +246,7 @@ impl Correlator {
                     tail_a += tail[a][tail[a].len() - k];
                     head_b += self.head[b][k - 1];
                 }
-                let p = acc[k].re * scale;
+                let p = self.work[k].re * scale;
                 let nk = (n - k) as f64;
                 let s = p - mb * (self.total[a] - tail_a) - ma * (self.total[b] - head_b) + nk * ma * mb;
                 r.push(match self.options.estimator {

@@ -19,6 +19,11 @@ pub const DT_TOLERANCE: f64 = 1e-6;
 /// Reads `path` row by row, passing `(t, values of signals)` to `sink`.
 pub fn read(path: &Path, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<TimeAxis> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    read_from(path, file, map, signals, sink)
+}
+
+/// As [`read`], from any byte source; `path` names it in the errors.
+pub fn read_from(path: &Path, file: impl std::io::Read, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<TimeAxis> {
     let mut rdr = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).buffer_capacity(1 << 16).from_reader(file);
     let headers: Vec<String> = rdr
         .headers()

@@ -1,11 +1,13 @@
-//! Reading runs: a run is one case's record (CSV) and, beside it, the
-//! cosim sidecar `<case>.json` holding the true fault.
+//! Reading runs: a run is one case's record (CSV or MCAP, by extension)
+//! and, beside it, the cosim sidecar `<case>.json` holding the true fault.
 //!
 //! Records are streamed: a reader hands one [`Row`] at a time to a sink, so
 //! memory does not grow with the record length.
 
 pub mod columns;
 pub mod csv;
+mod flat_json;
+pub mod mcap;
 pub mod sidecar;
 
 use std::path::{Path, PathBuf};
@@ -46,14 +48,10 @@ impl Run {
     /// A record file and its sidecar `<stem>.json` if present.
     pub fn from_file(path: &Path) -> Result<Run> {
         if !path.is_file() {
-            return Err(Error::data(path, "no such file (a run is a .csv record or a directory of them)"));
+            return Err(Error::data(path, "no such file (a run is a .csv or .mcap record or a directory of them)"));
         }
-        match path.extension().and_then(|e| e.to_str()) {
-            Some(e) if e.eq_ignore_ascii_case("csv") => {}
-            Some(e) if e.eq_ignore_ascii_case("mcap") => {
-                return Err(Error::data(path, "MCAP records are not read yet: record the case as CSV (cosim scenario `format = \"csv\"` or `\"both\"`)"))
-            }
-            _ => return Err(Error::data(path, "not a .csv record")),
+        if Format::of(path).is_none() {
+            return Err(Error::data(path, "not a .csv or .mcap record"));
         }
         let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("run").to_string();
         let side = path.with_extension("json");
@@ -78,22 +76,44 @@ impl Run {
 
     /// Streams the record's `signals` into `sink`.
     pub fn read(&self, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<TimeAxis> {
-        csv::read(&self.path, map, signals, sink)
+        match Format::of(&self.path) {
+            Some(Format::Mcap) => mcap::read(&self.path, map, signals, sink),
+            _ => csv::read(&self.path, map, signals, sink),
+        }
     }
 }
 
-/// The runs a path stands for: a record file, or every `.csv` record in a
-/// directory (sorted by name).
+/// Record formats, by file extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    Csv,
+    Mcap,
+}
+
+impl Format {
+    pub fn of(path: &Path) -> Option<Format> {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("csv") => Some(Format::Csv),
+            Some(e) if e.eq_ignore_ascii_case("mcap") => Some(Format::Mcap),
+            _ => None,
+        }
+    }
+}
+
+/// The runs a path stands for: a record file, or every record in a
+/// directory (sorted by name). A case recorded in both formats
+/// (`format = "both"`) is one run: its CSV.
 pub fn runs_at(path: &Path) -> Result<Vec<Run>> {
     if path.is_dir() {
-        let mut files: Vec<PathBuf> = std::fs::read_dir(path)
+        let records: Vec<PathBuf> = std::fs::read_dir(path)
             .map_err(|e| Error::io(path, e))?
             .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.is_file() && p.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("csv")))
+            .filter(|p| p.is_file() && Format::of(p).is_some())
             .collect();
+        let mut files: Vec<PathBuf> = records.iter().filter(|p| Format::of(p) == Some(Format::Csv) || !records.iter().any(|q| Format::of(q) == Some(Format::Csv) && q.file_stem() == p.file_stem())).cloned().collect();
         files.sort();
         if files.is_empty() {
-            return Err(Error::data(path, "directory holds no .csv record"));
+            return Err(Error::data(path, "directory holds no .csv or .mcap record"));
         }
         files.iter().map(|p| Run::from_file(p)).collect()
     } else {

@@ -85,8 +85,39 @@ pub struct Fit {
     pub stop: Stop,
 }
 
+/// `J^T J`, the same entries as `jac.tr_mul(&jac)` (the same dot products),
+/// half the work: each is computed once and mirrored.
+fn gram(jac: &DMatrix<f64>) -> DMatrix<f64> {
+    let p = jac.ncols();
+    let mut out = DMatrix::<f64>::zeros(p, p);
+    for j in 0..p {
+        let cj = jac.column(j);
+        for i in j..p {
+            let v = jac.column(i).dot(&cj);
+            out[(i, j)] = v;
+            out[(j, i)] = v;
+        }
+    }
+    out
+}
+
 /// Trains `net` in place; returns the errors of the kept weights.
 pub fn train(net: &mut Mlp, train: &Data, val: Option<&Data>, o: &LmOptions) -> Fit {
+    train_observed(net, train, val, o, &mut |_| {})
+}
+
+/// Progress after an accepted step, for benchmarks and traces.
+#[derive(Debug, Clone, Copy)]
+pub struct Step {
+    /// 1-based; one Jacobian evaluation each.
+    pub iteration: usize,
+    pub train_mse: f64,
+    /// Training-error evaluations so far (the initial one and every trial step).
+    pub evaluations: usize,
+}
+
+/// [`train`], calling `observe` after every accepted step.
+pub fn train_observed(net: &mut Mlp, train: &Data, val: Option<&Data>, o: &LmOptions, observe: &mut dyn FnMut(Step)) -> Fit {
     let p = net.weights.len();
     let n = train.len();
     let mut w = net.weights.clone();
@@ -96,6 +127,7 @@ pub fn train(net: &mut Mlp, train: &Data, val: Option<&Data>, o: &LmOptions) -> 
     let mut grad = vec![0.0; p];
     let mut row = vec![0.0; train.x.ncols()];
     let mut err = train.mse(net, &w);
+    let mut evaluations = 1;
     let mut best = (val.map_or(err, |v| v.mse(net, &w)), w.clone(), err);
     let mut fails = 0;
     let mut stop = Stop::MaxIter;
@@ -111,7 +143,7 @@ pub fn train(net: &mut Mlp, train: &Data, val: Option<&Data>, o: &LmOptions) -> 
                 jac[(i, k)] = *g;
             }
         }
-        let jtj = jac.tr_mul(&jac);
+        let jtj = gram(&jac);
         let g = jac.tr_mul(&r);
         if g.amax() / n as f64 <= o.min_grad {
             stop = Stop::MinGrad;
@@ -126,10 +158,12 @@ pub fn train(net: &mut Mlp, train: &Data, val: Option<&Data>, o: &LmOptions) -> 
                 let d = ch.solve(&(-&g));
                 let trial: Vec<f64> = w.iter().zip(d.iter()).map(|(a, b)| a + b).collect();
                 let e = train.mse(net, &trial);
+                evaluations += 1;
                 if e.is_finite() && e < err {
                     w = trial;
                     err = e;
                     mu = (mu * o.mu_dec).max(1e-20);
+                    observe(Step { iteration: iterations, train_mse: err, evaluations });
                     break;
                 }
             }
@@ -158,4 +192,25 @@ pub fn train(net: &mut Mlp, train: &Data, val: Option<&Data>, o: &LmOptions) -> 
     }
     net.weights = best.1;
     Fit { train_mse: best.2, val_mse: val.is_some().then_some(best.0), iterations, stop }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gram_is_bit_identical_to_tr_mul() {
+        let mut x: u64 = 99;
+        let jac = DMatrix::from_fn(37, 23, |_, _| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        });
+        let want = jac.tr_mul(&jac);
+        let got = gram(&jac);
+        for (a, b) in got.iter().zip(want.iter()) {
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
+    }
 }

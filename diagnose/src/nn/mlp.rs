@@ -59,37 +59,35 @@ impl Mlp {
 
     fn run(&self, w: &[f64], x: &[f64], grad: Option<&mut [f64]>) -> f64 {
         let nl = self.sizes.len() - 1;
-        // Activations of every layer (input included).
-        let mut acts: Vec<Vec<f64>> = Vec::with_capacity(nl + 1);
-        acts.push(x.to_vec());
-        let mut offsets = Vec::with_capacity(nl);
+        // Activations of every layer (input included), one buffer: layer l
+        // at `start[l]..start[l] + sizes[l]` (two allocations per call, not one per layer).
+        let mut acts = Vec::with_capacity(self.sizes.iter().sum());
+        acts.extend_from_slice(&x[..self.sizes[0]]);
         let mut off = 0;
+        let mut start = 0;
         for l in 0..nl {
             let (ni, no) = (self.sizes[l], self.sizes[l + 1]);
-            offsets.push(off);
             let (wm, b) = (&w[off..off + ni * no], &w[off + ni * no..off + ni * no + no]);
-            let input = &acts[l];
-            let out: Vec<f64> = (0..no)
-                .map(|j| {
-                    let z = b[j] + wm[j * ni..(j + 1) * ni].iter().zip(input).map(|(a, b)| a * b).sum::<f64>();
-                    if l + 1 < nl {
-                        sigmoid(z)
-                    } else {
-                        z
-                    }
-                })
-                .collect();
-            acts.push(out);
+            for j in 0..no {
+                let input = &acts[start..start + ni];
+                let z = b[j] + wm[j * ni..(j + 1) * ni].iter().zip(input).map(|(a, b)| a * b).sum::<f64>();
+                acts.push(if l + 1 < nl { sigmoid(z) } else { z });
+            }
+            start += ni;
             off += ni * no + no;
         }
-        let y = acts[nl][0];
+        let y = acts[start];
         if let Some(g) = grad {
             // delta = d y / d z of the current layer, output layer first.
-            let mut delta = vec![1.0];
+            let width = self.sizes.iter().copied().max().unwrap_or(1);
+            let mut delta = Vec::with_capacity(2 * width);
+            delta.push(1.0);
+            let mut next = Vec::with_capacity(width);
             for l in (0..nl).rev() {
                 let (ni, no) = (self.sizes[l], self.sizes[l + 1]);
-                let off = offsets[l];
-                let input = &acts[l];
+                off -= ni * no + no;
+                start -= ni;
+                let input = &acts[start..start + ni];
                 for j in 0..no {
                     for i in 0..ni {
                         g[off + j * ni + i] = delta[j] * input[i];
@@ -98,13 +96,13 @@ impl Mlp {
                 }
                 if l > 0 {
                     let wm = &w[off..off + ni * no];
-                    delta = (0..ni)
-                        .map(|i| {
-                            let s: f64 = (0..no).map(|j| wm[j * ni + i] * delta[j]).sum();
-                            let a = input[i];
-                            s * a * (1.0 - a)
-                        })
-                        .collect();
+                    next.clear();
+                    next.extend((0..ni).map(|i| {
+                        let s: f64 = (0..no).map(|j| wm[j * ni + i] * delta[j]).sum();
+                        let a = input[i];
+                        s * a * (1.0 - a)
+                    }));
+                    std::mem::swap(&mut delta, &mut next);
                 }
             }
         }

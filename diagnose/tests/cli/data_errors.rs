@@ -93,7 +93,7 @@ fn column_maps_models_and_arguments() {
     refused(&["detect", "--model", "/no/such/model.json", &csv], &["/no/such/model.json"]);
     // Runs that are not records, or not finished.
     let mcap = file("case.mcap", "");
-    refused(&["correlate", &mcap, "--pairs", "a:b"], &["MCAP records are not read yet"]);
+    refused(&["correlate", &mcap, "--pairs", "a:b"], &["case.mcap", "empty file"]);
     let unfinished = file("unfinished.csv", &rows(100));
     std::fs::write(tmp("unfinished.json"), "{\"complete\": false, \"fault\": null}").unwrap();
     refused(&["correlate", &unfinished, "--pairs", "d1_y:d2_y"], &["unfinished.json", "incomplete"]);

@@ -112,6 +112,18 @@ fn healthy_run_passes_and_strong_s2_fault_is_found_in_s2() {
     // The table form names the verdict.
     let text = run(&["detect", "--model", m, dir.join("fault-s2-centre-xi0.3.csv").to_str().unwrap()]);
     assert!(text.stdout.contains("FAULT in s2"), "{}", text.stdout);
+    // Model-based location (default): centre of s2, a strong statistic, the
+    // healthy run's statistic unremarkable; the MSD rule is reported beside it.
+    assert_eq!(fault["verdict"]["method"], "model");
+    assert_eq!(fault["verdict"]["position"], "centre", "{fault:#}");
+    assert!(fault["model_fit"]["p_value"].as_f64().unwrap() < 1e-6, "{:#}", fault["model_fit"]);
+    assert!(healthy["model_fit"]["p_value"].as_f64().unwrap() > 1e-3, "{:#}", healthy["model_fit"]);
+    assert_eq!(fault["verdict"]["msd_rule"]["segment"], "s2");
+    let by_rule = json(&["detect", "--model", m, dir.join("fault-s2-centre-xi0.3.csv").to_str().unwrap(), "--json", "--locate", "msd"]);
+    assert_eq!((by_rule["verdict"]["method"].as_str(), by_rule["verdict"]["segment"].as_str()), (Some("msd"), Some("s2")));
+    let bad = run(&["detect", "--model", m, dir.join("fault-s2-centre-xi0.3.csv").to_str().unwrap(), "--near-share", "0.4"]);
+    assert_eq!(bad.code, 2);
+    assert!(bad.stderr.contains("--near-share") && bad.stderr.contains("0.4"), "{}", bad.stderr);
 }
 
 #[test]
@@ -125,15 +137,22 @@ fn report_lists_every_case_with_its_true_fault() {
     let cases = v["cases"].as_array().unwrap();
     assert_eq!(cases.len(), 7);
     for c in cases {
+        // The keys, plus the model-based fields.
         let keys: Vec<&String> = c.as_object().unwrap().keys().collect();
-        assert_eq!(keys, ["msd", "name", "position", "true_segment", "verdict_segment"], "{c}");
+        for k in ["msd", "name", "position", "true_segment", "verdict_segment", "true_position", "xi_estimate", "method"] {
+            assert!(keys.iter().any(|x| *x == k), "{k} missing in {c}");
+        }
         let nets: Vec<&String> = c["msd"].as_object().unwrap().keys().collect();
         assert_eq!(nets, ["A1", "A2", "A3", "A4"]);
         assert!(plots.join(format!("{}.svg", c["name"].as_str().unwrap())).is_file());
     }
     let case = |n: &str| cases.iter().find(|c| c["name"] == n).unwrap();
     let f = case("fault-s2-centre-xi0.3");
-    assert_eq!((f["true_segment"].as_str(), f["verdict_segment"].as_str()), (Some("s2"), Some("s2")));
+    assert_eq!((f["true_segment"].as_str(), f["verdict_segment"].as_str(), f["position"].as_str()), (Some("s2"), Some("s2"), Some("centre")));
+    assert_eq!(f["method"], "model");
+    // xi = 0.3 is far outside the first-order range of the bank (0.7): the
+    // estimate only has to say "severe".
+    assert!(f["xi_estimate"].as_f64().unwrap() < 0.6, "{f}");
     let h = case("healthy-test");
     assert!(h["true_segment"].is_null(), "{h}");
     assert_eq!(h["verdict_segment"].is_null(), h["position"].is_null(), "{h}");

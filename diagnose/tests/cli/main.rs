@@ -11,5 +11,6 @@ mod data_errors;
 mod diagnosis;
 mod errors;
 mod export;
+mod mcap;
 mod modes;
 mod unbalance;

@@ -1,0 +1,71 @@
+#!/usr/bin/env python3
+"""Diagnosis rates over noise seeds (issue 5), printed as the README's tables.
+
+    python3 bench/diagnosis_study.py                 # 20 seeds x 100 s: ~13 min on 2 cores
+    python3 bench/diagnosis_study.py --no-run        # re-print bench/data/diagnosis_study.json
+    python3 bench/diagnosis_study.py --seeds 5 --duration 60
+
+Runs `cargo run --release -p diagnose --example study` (the model core's
+sampled loop, bit-identical to the FMUs under cosim, straight into the
+features): 5 healthy training runs, then per seed a healthy test run and the
+nine paper faults (xi = 0.7, L_d = 0.02 m), and a severity sweep
+(xi = 0.99..0.9) at s1 near d1 (a bearing), s2 centre and s3 centre.
+Standard library only.
+"""
+
+import argparse
+import collections
+import json
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+DATA = ROOT / "bench" / "data" / "diagnosis_study.json"
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--no-run", action="store_true")
+    ap.add_argument("--seeds", type=int, default=20)
+    ap.add_argument("--sweep-seeds", type=int, default=10)
+    ap.add_argument("--duration", type=float, default=100.0)
+    a = ap.parse_args()
+    if not a.no_run:
+        cmd = ["cargo", "run", "--release", "-q", "-p", "diagnose", "--example", "study", "--",
+               "--seeds", str(a.seeds), "--sweep-seeds", str(a.sweep_seeds), "--duration", str(a.duration)]
+        out = subprocess.run(cmd, cwd=ROOT, check=True, stdout=subprocess.PIPE).stdout
+        DATA.parent.mkdir(parents=True, exist_ok=True)
+        DATA.write_bytes(out)
+    d = json.loads(DATA.read_text())
+    groups = collections.OrderedDict()
+    for r in d["runs"]:
+        if r["true_segment"] is None:
+            key = "healthy"
+        else:
+            key = f"s{r['true_segment']} {r['true_position']}"
+            if r["group"] == "sweep":
+                key += f" xi={r['true_xi']}"
+        groups.setdefault((r["group"], key), []).append(r)
+    print(f"{d['seeds']} seeds x {d['duration_s']:.0f} s (sweep: {d['sweep_seeds']} seeds), "
+          f"{d['train_runs']} healthy training runs, kappa {d['kappa']:.2f}, wall {d['wall_s']:.0f} s\n")
+    print("| case | runs | detected | segment right | position right | xi estimate (right segment) | MSD rule: segment right |")
+    print("|---|---|---|---|---|---|---|")
+    for (grp, key), rs in groups.items():
+        n = len(rs)
+        det = sum(r["detected"] for r in rs)
+        if key == "healthy":
+            print(f"| healthy | {n} | false alarms {det}/{n} | | | | |")
+            continue
+        seg = [r for r in rs if r["detected"] and r["segment"] == r["true_segment"]]
+        pos = sum(r["position"] == r["true_position"] for r in seg)
+        rule = sum(r["detected"] and r["msd_rule_segment"] == r["true_segment"] for r in rs)
+        xs = [r["xi_estimate"] for r in seg]
+        xi = f"{statistics.mean(xs):.3f} +- {statistics.pstdev(xs):.3f}" if xs else "-"
+        print(f"| {key} | {n} | {det}/{n} | {len(seg)}/{n} | {pos}/{n} | {xi} | {rule}/{n} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,355 @@
+//! Streaming MCAP reader for cosim's records: one JSON channel per FMU
+//! (`/plant`, `/controller`), every message a flat object
+//! `{"time": t, "<variable>": value, ...}`, one message per channel and
+//! recorded time. Yields the same rows as the CSV of the same run: the
+//! column names are the channel's `csv_columns` metadata (cosim writes the
+//! CSV header of each field there), else `<topic>.<field>` (`plant.d1_y`,
+//! which the column map's prefix rule resolves), plus `time`.
+//!
+//! The file is read through the mcap crate's sans-io reader, fed at most
+//! [`READ_SIZE`] bytes at a time, so memory is one chunk (decompressed,
+//! at most [`RECORD_LIMIT`]) and one message, never the file: a corrupt
+//! length field cannot make it allocate more than the bytes actually
+//! present. Chunk CRCs are checked before a chunk's records are parsed, and
+//! the data-section CRC at its end, so a flipped byte is reported as
+//! damage, not read as a different number.
+
+use std::collections::HashMap;
+use std::io::Read;
+use std::path::Path;
+use std::sync::Arc;
+
+use mcap::sans_io::{LinearReaderOptions, MessageReadEvent, MessageReader};
+use mcap::{Channel, McapError, Message};
+
+use super::columns::ColumnMap;
+use super::csv::TimeChecker;
+use super::flat_json::{self, Value};
+use super::{Row, RowSink, TimeAxis};
+use crate::error::{Error, Result};
+
+/// Bytes handed to the MCAP reader per read.
+pub const READ_SIZE: usize = 1 << 16;
+/// Largest record accepted (a message of cosim's is a few kB).
+pub const RECORD_LIMIT: usize = 16 << 20;
+
+/// Reads `path` row by row, passing `(t, values of signals)` to `sink`.
+pub fn read(path: &Path, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<TimeAxis> {
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    read_from(path, std::io::BufReader::with_capacity(READ_SIZE, file), map, signals, sink)
+}
+
+/// As [`read`], from any byte source; `path` names it in the errors.
+pub fn read_from(path: &Path, src: impl Read, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<TimeAxis> {
+    let mut messages = Messages::new(path, src);
+    let mut rows = Rows::new(path);
+    while let Some(m) = messages.next()? {
+        rows.message(m, messages.count, map, signals, sink)?;
+    }
+    rows.finish(map, signals, sink)
+}
+
+/// The mcap crate's sans-io message reader driven by bounded reads.
+struct Messages<'p, R> {
+    path: &'p Path,
+    src: R,
+    reader: MessageReader,
+    bytes: u64,
+    count: u64,
+}
+
+impl<'p, R: Read> Messages<'p, R> {
+    fn new(path: &'p Path, src: R) -> Self {
+        let options = LinearReaderOptions::default()
+            .with_validate_chunk_crcs(true)
+            // A chunk's CRC before any of its records is parsed: a corrupt length inside
+            // a chunk is then reported as damage instead of reaching the parser.
+            .with_prevalidate_chunk_crcs(true)
+            .with_validate_data_section_crc(true)
+            .with_validate_summary_section_crc(true)
+            .with_record_length_limit(RECORD_LIMIT);
+        Messages { path, src, reader: MessageReader::new_with_options(options), bytes: 0, count: 0 }
+    }
+
+    fn next(&mut self) -> Result<Option<Message<'static>>> {
+        while let Some(event) = self.reader.next_event() {
+            match event.map_err(|e| self.mcap_error(e))? {
+                MessageReadEvent::ReadRequest(need) => {
+                    // At least one byte: a zero-length read would mean end of file.
+                    let buf = self.reader.insert(need.clamp(1, READ_SIZE));
+                    let n = loop {
+                        match self.src.read(buf) {
+                            Ok(n) => break n,
+                            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                            Err(e) => return Err(Error::io(self.path, e)),
+                        }
+                    };
+                    self.bytes += n as u64;
+                    self.reader.notify_read(n);
+                }
+                MessageReadEvent::Message(m) => {
+                    self.count += 1;
+                    return Ok(Some(m));
+                }
+            }
+        }
+        Ok(None)
+    }
+
+    fn mcap_error(&self, e: McapError) -> Error {
+        let n = self.bytes;
+        let what = match e {
+            _ if n == 0 => "empty file: not an MCAP record".to_string(),
+            McapError::BadMagic if n <= 8 => "not an MCAP file: it does not start with the MCAP magic bytes".to_string(),
+            McapError::BadMagic => format!("damaged MCAP: bad magic at the end of the file ({n} bytes)"),
+            McapError::UnexpectedEof => format!("truncated MCAP: the file ends inside a record or before the footer, after {n} bytes (an interrupted run or an incomplete copy)"),
+            McapError::UnsupportedCompression(c) => format!("MCAP chunk compression `{c}` is not supported (zstd or none)"),
+            e => format!("damaged MCAP (within the first {n} bytes): {e}"),
+        };
+        Error::data(self.path, what)
+    }
+}
+
+/// One channel of the record.
+struct Chan {
+    topic: String,
+    /// Field names in the order of its first message (without `time`).
+    fields: Vec<String>,
+    /// Position of each field name in `fields`.
+    lookup: HashMap<String, usize>,
+    /// Header position of each field.
+    column: Vec<usize>,
+    /// Message number that last set each field (duplicate and missing fields).
+    stamp: Vec<u64>,
+}
+
+/// Turns messages into rows: one message per channel and time.
+struct Rows<'p> {
+    path: &'p Path,
+    /// Messages of the first row, kept until the channel set is known.
+    first: Vec<(Message<'static>, u64, f64)>,
+    chans: Vec<Chan>,
+    /// Channel id -> position in `chans`.
+    by_id: HashMap<u16, usize>,
+    /// Time column and signal columns in the header (after the first row).
+    resolved: Option<(usize, Vec<usize>)>,
+    needed: Vec<bool>,
+    cells: Vec<f64>,
+    values: Vec<f64>,
+    /// Channels that have published for the row being assembled, and its time.
+    have: Vec<bool>,
+    filled: usize,
+    row_t: f64,
+    axis: TimeChecker,
+}
+
+impl<'p> Rows<'p> {
+    fn new(path: &'p Path) -> Self {
+        Rows { path, first: Vec::new(), chans: Vec::new(), by_id: HashMap::new(), resolved: None, needed: Vec::new(), cells: Vec::new(), values: Vec::new(), have: Vec::new(), filled: 0, row_t: 0.0, axis: TimeChecker::default() }
+    }
+
+    fn err(&self, m: &Message<'_>, no: u64, t: Option<f64>, what: impl std::fmt::Display) -> Error {
+        let at = t.map_or_else(|| format!("log time {} ns", m.log_time), |t| format!("t = {t} s"));
+        Error::data(self.path, format!("message {no} (channel `{}`, {at}): {what}", m.channel.topic))
+    }
+
+    fn message(&mut self, m: Message<'static>, no: u64, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<()> {
+        if self.resolved.is_none() {
+            check_encoding(&m.channel).map_err(|w| self.err(&m, no, None, w))?;
+            let t = message_time(&m.data).map_err(|w| self.err(&m, no, None, w))?;
+            let repeats = self.by_id.contains_key(&m.channel.id);
+            let later = self.first.first().is_some_and(|(_, _, t0)| t0.to_bits() != t.to_bits());
+            if !(repeats || later) {
+                self.by_id.insert(m.channel.id, self.first.len());
+                self.first.push((m, no, t));
+                return Ok(());
+            }
+            self.setup(map, signals, sink)?;
+        }
+        self.publish(&m, no, sink)
+    }
+
+    /// The channel set and the header from the first row's messages; then the first row.
+    fn setup(&mut self, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<()> {
+        let first = std::mem::take(&mut self.first);
+        let mut headers = vec!["time".to_string()];
+        for (m, no, t) in &first {
+            let mut fields = Vec::new();
+            let mut lookup = HashMap::new();
+            flat_json::scan(&m.data, |k, _| {
+                if k != "time" {
+                    if lookup.insert(k.to_string(), fields.len()).is_some() {
+                        return Err(format!("field `{k}` twice"));
+                    }
+                    fields.push(k.to_string());
+                }
+                Ok(())
+            })
+            .map_err(|w| self.err(m, *no, Some(*t), w))?;
+            let names = column_names(&m.channel, &fields);
+            let column = (headers.len()..headers.len() + names.len()).collect();
+            headers.extend(names);
+            self.chans.push(Chan { topic: m.channel.topic.clone(), stamp: vec![0; fields.len()], fields, lookup, column });
+        }
+        let (ti, idx) = map.resolve(self.path, &headers, signals)?;
+        self.needed = vec![false; headers.len()];
+        self.needed[ti] = true;
+        for &i in &idx {
+            self.needed[i] = true;
+        }
+        self.cells = vec![f64::NAN; headers.len()];
+        self.values = vec![0.0; signals.len()];
+        self.have = vec![false; self.chans.len()];
+        self.resolved = Some((ti, idx));
+        for (m, no, _) in &first {
+            self.publish(m, *no, sink)?;
+        }
+        Ok(())
+    }
+
+    fn publish(&mut self, m: &Message<'_>, no: u64, sink: &mut RowSink<'_>) -> Result<()> {
+        let Some(&c) = self.by_id.get(&m.channel.id) else {
+            check_encoding(&m.channel).map_err(|w| self.err(m, no, None, w))?;
+            let channels: Vec<String> = self.chans.iter().map(|c| format!("`{}`", c.topic)).collect();
+            return Err(self.err(m, no, None, format!("this channel did not publish at the first time step (channels {}): every channel must publish once per time step", channels.join(", "))));
+        };
+        let t = self.fill(c, m, no)?;
+        if self.have[c] {
+            let missing: Vec<String> = self.chans.iter().zip(&self.have).filter(|(_, h)| !**h).map(|(c, _)| format!("`{}`", c.topic)).collect();
+            return Err(self.err(m, no, Some(t), format!("a second message on this channel before {} published for t = {} s (every channel must publish once per time step)", missing.join(", "), self.row_t)));
+        }
+        if self.filled == 0 {
+            self.row_t = t;
+        } else if t.to_bits() != self.row_t.to_bits() {
+            return Err(self.err(m, no, Some(t), format!("the other channels published t = {} s for this row (the channels' times must agree)", self.row_t)));
+        }
+        self.have[c] = true;
+        self.filled += 1;
+        if self.filled == self.chans.len() {
+            self.have.iter_mut().for_each(|h| *h = false);
+            self.filled = 0;
+            let (ti, idx) = self.resolved.as_ref().expect("set up");
+            let row_time = self.cells[*ti];
+            for (v, &i) in self.values.iter_mut().zip(idx) {
+                *v = self.cells[i];
+            }
+            self.axis.push(row_time).map_err(|w| self.err(m, no, Some(t), w))?;
+            sink(Row { t: row_time, values: &self.values })?;
+        }
+        Ok(())
+    }
+
+    /// Parses one message into the cells of its channel; returns its time.
+    fn fill(&mut self, c: usize, m: &Message<'_>, no: u64) -> Result<f64> {
+        let ch = &mut self.chans[c];
+        let (cells, needed) = (&mut self.cells, &self.needed);
+        let mut time = None;
+        let mut next = 0;
+        let scanned = flat_json::scan(&m.data, |k, v| {
+            if k == "time" {
+                if time.is_some() {
+                    return Err("field `time` twice".to_string());
+                }
+                time = Some(finite(k, v)?);
+                return Ok(());
+            }
+            // Fields come in the first message's order; look further only when they do not.
+            let pos = if ch.fields.get(next).is_some_and(|f| f == k) { next } else { ch.lookup.get(k).copied().ok_or_else(|| format!("field `{k}` is not in the channel's first message (fields: {})", list(&ch.fields)))? };
+            next = pos + 1;
+            if ch.stamp[pos] == no {
+                return Err(format!("field `{k}` twice"));
+            }
+            ch.stamp[pos] = no;
+            if needed[ch.column[pos]] {
+                cells[ch.column[pos]] = finite(k, v)?;
+            }
+            Ok(())
+        });
+        if let Err(w) = scanned {
+            return Err(self.err(m, no, time, w));
+        }
+        let Some(t) = time else {
+            return Err(self.err(m, no, None, "misses field `time` (the simulation time [s], in every message cosim writes)"));
+        };
+        let ch = &self.chans[c];
+        if let Some(p) = ch.stamp.iter().position(|&s| s != no) {
+            return Err(self.err(m, no, Some(t), format!("misses field `{}`", ch.fields[p])));
+        }
+        self.cells[0] = t;
+        Ok(t)
+    }
+
+    fn finish(mut self, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<TimeAxis> {
+        if self.resolved.is_none() {
+            if self.first.is_empty() {
+                return Err(Error::data(self.path, "no message in the file: the MCAP holds no rows"));
+            }
+            self.setup(map, signals, sink)?;
+        }
+        if self.filled > 0 {
+            let missing: Vec<String> = self.chans.iter().zip(&self.have).filter(|(_, h)| !**h).map(|(c, _)| format!("`{}`", c.topic)).collect();
+            return Err(Error::data(self.path, format!("the last time step (t = {} s) has no message on {}", self.row_t, missing.join(", "))));
+        }
+        self.axis.finish().map_err(|m| Error::data(self.path, m))
+    }
+}
+
+fn finite(key: &str, v: Value<'_>) -> std::result::Result<f64, String> {
+    match v {
+        Value::Number(text) => {
+            let x = flat_json::number(text);
+            if x.is_finite() {
+                Ok(x)
+            } else {
+                Err(format!("field `{key}`: value `{text}` is not finite (NaN/Inf rows cannot be correlated)"))
+            }
+        }
+        Value::NonFinite(tok) => Err(format!("field `{key}`: value `{tok}` is not finite (NaN/Inf rows cannot be correlated)")),
+    }
+}
+
+/// The `time` field of a message (the first row is grouped by it).
+fn message_time(data: &[u8]) -> std::result::Result<f64, String> {
+    let mut time = None;
+    flat_json::scan(data, |k, v| {
+        if k == "time" {
+            time = Some(finite(k, v)?);
+        }
+        Ok(())
+    })?;
+    time.ok_or_else(|| "misses field `time` (the simulation time [s], in every message cosim writes)".to_string())
+}
+
+/// JSON messages, with a JSON Schema or none.
+fn check_encoding(ch: &Channel<'_>) -> std::result::Result<(), String> {
+    if ch.message_encoding != "json" {
+        return Err(format!("message encoding `{}` is not supported (diagnose reads JSON channels, as cosim writes them)", ch.message_encoding));
+    }
+    match &ch.schema {
+        Some(s) if s.encoding != "jsonschema" => Err(format!("schema `{}` has encoding `{}`; diagnose reads JSON channels (schema encoding `jsonschema`, or no schema)", s.name, s.encoding)),
+        _ => Ok(()),
+    }
+}
+
+/// cosim's `csv_columns` (one CSV header per field, in field order) when it
+/// fits the fields, else `<topic>.<field>`.
+fn column_names(ch: &Arc<Channel<'_>>, fields: &[String]) -> Vec<String> {
+    let listed: Option<Vec<String>> = ch.metadata.get("csv_columns").and_then(|s| serde_json::from_str(s).ok());
+    if let Some(cols) = listed {
+        let fits = cols.len() == fields.len() && cols.iter().zip(fields).all(|(c, f)| c == f || c.strip_suffix(f.as_str()).is_some_and(|p| p.ends_with('.')));
+        if fits {
+            return cols;
+        }
+    }
+    let topic = ch.topic.trim_start_matches('/');
+    fields.iter().map(|f| if topic.is_empty() { f.clone() } else { format!("{topic}.{f}") }).collect()
+}
+
+/// At most 20 names, for a message.
+fn list(names: &[String]) -> String {
+    let mut s = names.iter().take(20).map(String::as_str).collect::<Vec<_>>().join(", ");
+    if names.len() > 20 {
+        s.push_str(", ...");
+    }
+    s
+}
