@@ -15,6 +15,7 @@
 
 pub mod commands;
 pub mod common;
+pub mod compat;
 pub mod corr;
 pub mod data;
 pub mod diagnosis;
@@ -73,6 +74,8 @@ pub enum Command {
     Detect(commands::detect::Args),
     /// Diagnose every case of a campaign directory beside its true fault; one plot per case.
     Report(commands::report::Args),
+    /// Coefficients of the compatibility equations Eq. (23)-(26) by least squares, their change and the stiffness loss per segment.
+    Compat(commands::compat::Args),
 }
 
 /// Runs one parsed command; its output goes to `out`.
@@ -87,6 +90,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
         Command::Train(a) => commands::train::run(&a, out),
         Command::Detect(a) => commands::detect::run(&a, out),
         Command::Report(a) => commands::report::run(&a, out),
+        Command::Compat(a) => commands::compat::run(&a, out),
     }
 }
 

@@ -1,6 +1,7 @@
 //! One module per command. Each has `Args` (clap) and `run`.
 
 pub mod campbell;
+pub mod compat;
 pub mod controller;
 pub mod correlate;
 pub mod detect;
