@@ -249,10 +249,7 @@ pub unsafe extern "C" fn get_real<M: FmuModel>(
         let Some(out) = slice_mut(value, nvr) else {
             return null_arg(inst, F, "value");
         };
-        inst.get_values(F, vrs, out, &[VarType::Float64], "Real", |_, v| match v {
-            Value::F64(x) => Ok(x),
-            other => Err(format!("model returned {other:?}")),
-        })
+        inst.get_f64_values(F, vrs, out, "Real")
     })
 }
 
@@ -349,9 +346,7 @@ pub unsafe extern "C" fn set_real<M: FmuModel>(
         let Some(vals) = slice(value, nvr) else {
             return null_arg(inst, F, "value");
         };
-        inst.set_values(F, vrs, vals, &[VarType::Float64], "Real", |_, x| {
-            Ok(Value::F64(x))
-        })
+        inst.set_f64_values(F, vrs, vals, "Real")
     })
 }
 

@@ -280,17 +280,7 @@ pub unsafe extern "C" fn get_float64<M: FmuModel>(
         let Some(out) = slice_mut(values, nvr) else {
             return null_arg(inst, F, "values");
         };
-        inst.get_values(
-            F,
-            vrs,
-            out,
-            &[VarType::Float64],
-            "Float64",
-            |_, v| match v {
-                Value::F64(x) => Ok(x),
-                other => Err(format!("model returned {other:?}")),
-            },
-        )
+        inst.get_f64_values(F, vrs, out, "Float64")
     })
 }
 
@@ -394,9 +384,7 @@ pub unsafe extern "C" fn set_float64<M: FmuModel>(
         let Some(vals) = slice(values, nvr) else {
             return null_arg(inst, F, "values");
         };
-        inst.set_values(F, vrs, vals, &[VarType::Float64], "Float64", |_, x| {
-            Ok(Value::F64(x))
-        })
+        inst.set_f64_values(F, vrs, vals, "Float64")
     })
 }
 

@@ -2,6 +2,8 @@
 //! the checks the variable table implies, stepping, FMU state snapshots and
 //! their serialization, panic containment.
 
+mod fast;
+
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::log::{Category, Logger, Status};
@@ -57,6 +59,8 @@ pub struct Instance<M: FmuModel> {
     /// when the value references are small: O(1) lookups on every get/set
     /// (the binary search was ~4 % of a plant step, fmu-rotor/examples/fmi_overhead.rs).
     dense: Vec<u32>,
+    /// Float64 get/set fast path, by value reference like `dense`.
+    fast: Vec<fast::FastF64>,
 }
 
 const NO_VARIABLE: u32 = u32::MAX;
@@ -124,6 +128,7 @@ impl<M: FmuModel> Instance<M> {
             }
             _ => Vec::new(),
         };
+        let fast = fast::fast_table(vars, &dense);
         let model = M::new(&logger);
         let mut inst = Box::new(Instance {
             magic: match version {
@@ -138,6 +143,7 @@ impl<M: FmuModel> Instance<M> {
             token_tag: token_tag(&instantiation_token::<M>()),
             index,
             dense,
+            fast,
         });
         inst.apply_start_values()
             .map_err(|e| format!("applying start values: {e}"))?;

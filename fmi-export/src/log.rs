@@ -204,7 +204,9 @@ impl Logger {
         Ok(())
     }
 
-    /// Whether a message of this category would reach the host now.
+    /// Whether a message of this category would reach the host now. Inline:
+    /// every FMI call asks it once (the `Calls` trace).
+    #[inline]
     pub fn enabled(&self, category: Category) -> bool {
         matches!(category, Category::StatusError | Category::StatusFatal)
             || (self.debug && self.enabled[category.index()])

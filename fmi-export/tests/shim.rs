@@ -261,3 +261,137 @@ fn the_token_is_stable_and_follows_the_table() {
     assert_eq!(t.len(), 38);
     assert!(t.starts_with('{') && t.ends_with('}'));
 }
+
+fn logged(what: &[&str]) -> bool {
+    LOG.lock()
+        .unwrap()
+        .iter()
+        .any(|(s, m)| *s == fmi3Status_fmi3Error && what.iter().all(|w| m.contains(w)))
+}
+
+/// The Float64 fast path (one pass over the value references) refuses and
+/// reports exactly what the general checks do, and sets nothing when one
+/// value of a call is refused.
+#[test]
+fn float64_get_set_keep_every_check() {
+    unsafe {
+        let c = new_toy();
+        let (mut k, mut u) = (0.0, 0.0);
+        assert_eq!(
+            fmi3::set_float64::<Toy>(c, [1, 10].as_ptr(), 2, [3.0, 0.5].as_ptr(), 2),
+            fmi3Status_fmi3OK
+        );
+        assert_eq!(
+            fmi3::enter_initialization_mode::<Toy>(c, false, 0.0, 0.0, false, 0.0),
+            fmi3Status_fmi3OK
+        );
+        assert_eq!(
+            fmi3::get_float64::<Toy>(c, &1, 1, &mut k, 1),
+            fmi3Status_fmi3OK
+        );
+        assert_eq!(k, 3.0);
+        // All or nothing: u = 0.25 is fine, k = -1 is below min.
+        assert_eq!(
+            fmi3::set_float64::<Toy>(c, [10, 1].as_ptr(), 2, [0.25, -1.0].as_ptr(), 2),
+            fmi3Status_fmi3Error
+        );
+        assert!(logged(&["fmi3SetFloat64", "`k` = -1", "below min = 0"]));
+        assert_eq!(
+            fmi3::get_float64::<Toy>(c, &10, 1, &mut u, 1),
+            fmi3Status_fmi3OK
+        );
+        assert_eq!(u, 0.5, "nothing set by a refused call");
+        assert_eq!(fmi3::exit_initialization_mode::<Toy>(c), fmi3Status_fmi3OK);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(
+                fmi3::set_float64::<Toy>(c, &10, 1, &bad, 1),
+                fmi3Status_fmi3Error
+            );
+            assert!(
+                logged(&["fmi3SetFloat64", &format!("`u` = {bad}: must be finite")]),
+                "{bad}"
+            );
+        }
+        // A fixed parameter in Step Mode, an output, time, an unknown reference, another type.
+        assert_eq!(
+            fmi3::set_float64::<Toy>(c, [10, 1].as_ptr(), 2, [1.0, 4.0].as_ptr(), 2),
+            fmi3Status_fmi3Error
+        );
+        assert!(logged(&["fmi3SetFloat64", "`k` is a fixed parameter"]));
+        assert_eq!(
+            fmi3::set_float64::<Toy>(c, &20, 1, &1.0, 1),
+            fmi3Status_fmi3Error
+        );
+        assert!(logged(&["fmi3SetFloat64", "`y` has causality output"]));
+        assert_eq!(
+            fmi3::set_float64::<Toy>(c, &0, 1, &1.0, 1),
+            fmi3Status_fmi3Error
+        );
+        assert!(logged(&[
+            "fmi3SetFloat64",
+            "`time` has causality independent"
+        ]));
+        assert_eq!(
+            fmi3::set_float64::<Toy>(c, &4242, 1, &1.0, 1),
+            fmi3Status_fmi3Error
+        );
+        assert!(logged(&["fmi3SetFloat64", "unknown value reference 4242"]));
+        assert_eq!(
+            fmi3::set_float64::<Toy>(c, &3, 1, &1.0, 1),
+            fmi3Status_fmi3Error
+        );
+        assert!(logged(&[
+            "fmi3SetFloat64",
+            "value reference 3 (`on`) is not of type Float64"
+        ]));
+        assert_eq!(
+            fmi3::get_float64::<Toy>(c, [10, 4243].as_ptr(), 2, [0.0; 2].as_mut_ptr(), 2),
+            fmi3Status_fmi3Error
+        );
+        assert!(logged(&["fmi3GetFloat64", "unknown value reference 4243"]));
+        assert_eq!(
+            fmi3::set_float64::<Toy>(c, null(), 1, &1.0, 1),
+            fmi3Status_fmi3Error
+        );
+        assert!(logged(&[
+            "fmi3SetFloat64",
+            "`valueReferences` is a null pointer"
+        ]));
+        assert_eq!(
+            fmi3::get_float64::<Toy>(c, &10, 1, null_mut(), 1),
+            fmi3Status_fmi3Error
+        );
+        assert!(logged(&["fmi3GetFloat64", "`values` is a null pointer"]));
+        // The happy path in Step Mode, `time` through the general path.
+        let (mut a, mut b, mut e, mut t) = (false, false, false, 0.0);
+        assert_eq!(
+            fmi3::set_float64::<Toy>(c, &10, 1, &2.0, 1),
+            fmi3Status_fmi3OK
+        );
+        assert_eq!(
+            fmi3::do_step::<Toy>(c, 0.0, 0.5, false, &mut a, &mut b, &mut e, &mut t),
+            fmi3Status_fmi3OK
+        );
+        let mut out = [f64::NAN; 4];
+        assert_eq!(
+            fmi3::get_float64::<Toy>(c, [20, 0, 10, 1].as_ptr(), 4, out.as_mut_ptr(), 4),
+            fmi3Status_fmi3OK
+        );
+        assert_eq!(out, [3.0, 0.5, 2.0, 3.0], "y = k * u * h, time, u, k");
+        // After Terminate a get is fine, a set is refused with the state named.
+        assert_eq!(fmi3::terminate::<Toy>(c), fmi3Status_fmi3OK);
+        assert_eq!(
+            fmi3::get_float64::<Toy>(c, &10, 1, &mut u, 1),
+            fmi3Status_fmi3OK
+        );
+        assert_eq!(
+            fmi3::set_float64::<Toy>(c, &10, 1, &1.0, 1),
+            fmi3Status_fmi3Error
+        );
+        assert!(logged(&[
+            "fmi3SetFloat64",
+            "not allowed in state Terminated"
+        ]));
+        fmi3::free_instance::<Toy>(c);
+    }
+}

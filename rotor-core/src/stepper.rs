@@ -10,7 +10,7 @@ use crate::closed_loop::Plant;
 use crate::controller::ControllerStateSpace;
 use crate::discrete::{plant_step, ControllerStep, NoiseSpec, Unbalance};
 use crate::error::{Result, RotorError};
-use kernel::{OutputMatrix, StepMatrix};
+use kernel::{AxisOutputMatrix, AxisStepMatrix, OutputMatrix, StepMatrix};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha12Rng;
@@ -238,10 +238,10 @@ impl PlantStepper {
     }
 }
 
-/// One cached controller step: `[Phi | Gamma]` times `[x; y]`.
+/// One cached controller step: `[Phi | Gamma]` times `[x; y]`, axis by axis.
 #[derive(Debug, Clone)]
 struct CtrlStep {
-    fused: StepMatrix,
+    fused: AxisStepMatrix,
 }
 
 /// Steps the controller exactly with the measured displacements held.
@@ -252,14 +252,14 @@ pub struct ControllerStepper {
     /// `[x; y]`, as the columns of [`CtrlStep::fused`].
     z: Vec<f64>,
     next_x: Vec<f64>,
-    output: OutputMatrix,
+    output: AxisOutputMatrix,
     currents_a: [f64; 4],
 }
 
 impl ControllerStepper {
     pub fn new(ctrl: ControllerStateSpace) -> ControllerStepper {
         let n = ctrl.a.nrows();
-        ControllerStepper { output: OutputMatrix::new(&ctrl.c), ctrl, cache: Vec::new(), z: vec![0.0; n + 4], next_x: vec![0.0; n], currents_a: [0.0; 4] }
+        ControllerStepper { output: AxisOutputMatrix::new(&ctrl.c), ctrl, cache: Vec::new(), z: vec![0.0; n + 4], next_x: vec![0.0; n], currents_a: [0.0; 4] }
     }
 
     fn n(&self) -> usize {
@@ -277,7 +277,7 @@ impl ControllerStepper {
         let i = cached(&mut self.cache, h, || {
             let s = ControllerStep::new(ctrl, h)?;
             let fused = DMatrix::from_columns(&s.phi.column_iter().chain(s.gamma.column_iter()).collect::<Vec<_>>());
-            Ok(CtrlStep { fused: StepMatrix::new(&fused) })
+            Ok(CtrlStep { fused: AxisStepMatrix::new(&fused) })
         })?;
         self.cache[i].1.fused.mul(&self.z, &mut self.next_x);
         let n = self.n();

@@ -5,8 +5,8 @@
 //! `y` and takes ~0.7 us for 48 x 48 here, a third of a whole closed-loop
 //! step; holding a block of `y` in registers across all columns is 3-4x
 //! faster. Skipping zero columns per block makes the block-diagonal
-//! controller (four 6 x 6 axes) cost a third of its dense product without
-//! special-casing it.
+//! controller (four 6 x 6 axes), in blocks of 6 rows, cost a quarter of its
+//! dense product without special-casing it.
 //!
 //! Every `y_i` is summed in ascending column order from `+0`, with separate
 //! multiplies and adds (Rust never contracts them into FMAs), so the AVX
@@ -43,6 +43,12 @@ pub(crate) struct BlockedMatrix<const BLOCK: usize> {
 pub(crate) type StepMatrix = BlockedMatrix<24>;
 /// The output matrices (4 or 16 rows).
 pub(crate) type OutputMatrix = BlockedMatrix<8>;
+/// The controller's step, one block per axis: its `[Phi | Gamma]` is block
+/// diagonal (Eq. (6)-(8), four 6-state axes, one input each), so each
+/// 6-row block reads its own 7 columns, a quarter of the dense product.
+pub(crate) type AxisStepMatrix = BlockedMatrix<6>;
+/// The controller's outputs: one row per axis, each reading its 6 states.
+pub(crate) type AxisOutputMatrix = BlockedMatrix<1>;
 
 impl<const BLOCK: usize> BlockedMatrix<BLOCK> {
     pub(crate) fn new(m: &DMatrix<f64>) -> Self {
@@ -93,7 +99,13 @@ impl<const BLOCK: usize> BlockedMatrix<BLOCK> {
                     acc[i] += col[i] * zj;
                 }
             }
-            y[b.row0..b.row0 + b.len].copy_from_slice(&acc[..b.len]);
+            // A full block is a fixed-size copy (moves, not a `memcpy` call:
+            // that call was a sixth of the controller's product).
+            if b.len == BLOCK {
+                y[b.row0..b.row0 + BLOCK].copy_from_slice(&acc);
+            } else {
+                y[b.row0..b.row0 + b.len].copy_from_slice(&acc[..b.len]);
+            }
         }
     }
 }
@@ -131,6 +143,10 @@ mod tests {
             let k24 = BlockedMatrix::<24>::new(&m);
             let mut y24 = vec![f64::NAN; rows];
             k24.mul(&z, &mut y24);
+            let (k6, k1) = (BlockedMatrix::<6>::new(&m), BlockedMatrix::<1>::new(&m));
+            let (mut y6, mut y1) = (vec![f64::NAN; rows], vec![f64::NAN; rows]);
+            k6.mul(&z, &mut y6);
+            k1.mul(&z, &mut y1);
             let mut y = vec![f64::NAN; rows];
             k.mul(&z, &mut y);
             let mut y_portable = vec![f64::NAN; rows];
@@ -139,6 +155,8 @@ mod tests {
                 assert_eq!(y[i].to_bits(), want[i].to_bits(), "{rows}x{cols} row {i}");
                 assert_eq!(y_portable[i].to_bits(), want[i].to_bits(), "{rows}x{cols} row {i} (portable)");
                 assert_eq!(y24[i].to_bits(), want[i].to_bits(), "{rows}x{cols} row {i} (24-row blocks)");
+                assert_eq!(y6[i].to_bits(), want[i].to_bits(), "{rows}x{cols} row {i} (6-row blocks)");
+                assert_eq!(y1[i].to_bits(), want[i].to_bits(), "{rows}x{cols} row {i} (rows)");
             }
         }
     }
@@ -155,7 +173,25 @@ mod tests {
             }
         }
         let k = BlockedMatrix::<8>::new(&m);
-        let work: usize = k.blocks.iter().map(|b| b.cols.len()).sum();
-        assert_eq!(work, 3 * 14, "rows 0-7 see axes 0 and 1, and so on");
+        assert_eq!(work(&k), 3 * 14, "rows 0-7 see axes 0 and 1, and so on");
+        assert_eq!(work(&BlockedMatrix::<6>::new(&m)), 4 * 7, "one block per axis");
+    }
+
+    fn work<const B: usize>(k: &BlockedMatrix<B>) -> usize {
+        k.blocks.iter().map(|b| b.cols.len()).sum()
+    }
+
+    /// The controller's exact step is block diagonal to the last bit (the
+    /// per-axis kernels rely on it for their speed, not their result).
+    #[test]
+    fn the_controller_step_reads_its_own_axis_only() {
+        let sys = crate::RotorAmbSystem::without_loop_check(&crate::RotorSpec::default()).unwrap();
+        let ctrl = sys.controller();
+        for h in [1e-5, 1e-4, 1e-3] {
+            let s = crate::discrete::ControllerStep::new(&ctrl, h).unwrap();
+            let fused = DMatrix::from_columns(&s.phi.column_iter().chain(s.gamma.column_iter()).collect::<Vec<_>>());
+            assert_eq!(work(&AxisStepMatrix::new(&fused)), 4 * 7, "h = {h}");
+        }
+        assert!(work(&AxisOutputMatrix::new(&ctrl.c)) <= 4 * 6);
     }
 }
