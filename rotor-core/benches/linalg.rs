@@ -1,45 +1,25 @@
-//! Criterion benchmarks of the 80-state linear algebra, on the matrix that
-//! `bench/linalg_scipy.py` times with scipy (it reads `bench/data/a80.txt`
-//! and `q80.txt`, which this bench (re)writes from the deterministic
-//! generator so both sides always time the very same numbers).
+//! Criterion benchmarks of the 80-state linear algebra, on the matrices that
+//! `bench/linalg_scipy.py` times against scipy (through
+//! `examples/linalg_timing.rs`, which writes them to `bench/data/` from the
+//! same deterministic generators and times both sides interleaved).
 //!
 //! Run: `cargo bench -p rotor-core --bench linalg`, or
 //! `python3 bench/linalg_scipy.py` for the Rust/scipy ratio table.
 
 use std::hint::black_box;
-use std::path::PathBuf;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::DMatrix;
 use rotor_core::linalg::testsys::{lightly_damped_system, noise_input};
 use rotor_core::linalg::{expm, solve_continuous_lyapunov, solve_discrete_lyapunov, van_loan};
 
 /// Step of the exact discretisation that is timed (the paper's loop runs at 10 kHz).
 const H: f64 = 1e-4;
 
-fn write_matrix(path: &PathBuf, m: &DMatrix<f64>) {
-    let mut s = String::new();
-    for i in 0..m.nrows() {
-        let row: Vec<String> = (0..m.ncols())
-            .map(|j| format!("{:.17e}", m[(i, j)]))
-            .collect();
-        s.push_str(&row.join(" "));
-        s.push('\n');
-    }
-    if std::fs::read_to_string(path).ok().as_deref() != Some(s.as_str()) {
-        std::fs::write(path, s).expect("write bench data");
-    }
-}
-
 fn bench_linalg(c: &mut Criterion) {
     let a = lightly_damped_system(80, 1);
     let b = noise_input(80, 4, 1);
     let q = &b * b.transpose();
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../bench/data");
-    std::fs::create_dir_all(&dir).expect("create bench/data");
-    write_matrix(&dir.join("a80.txt"), &a);
-    write_matrix(&dir.join("q80.txt"), &q);
     let (phi, qd) = van_loan(&a, &q, H);
 
     let mut g = c.benchmark_group("linalg");
@@ -65,9 +45,6 @@ fn bench_linalg(c: &mut Criterion) {
     let cl = sys.closed_loop(rotor_core::Model::Full, 315.0).expect("closed loop");
     let af80 = cl.with_unbalance_states();
     let qf = rotor_core::discrete::force_noise_q(&cl.b_force, 1e-5);
-    write_matrix(&dir.join("rotor_af80.txt"), &af80);
-    write_matrix(&dir.join("rotor_a72.txt"), &cl.a);
-    write_matrix(&dir.join("rotor_q72.txt"), &qf);
     let af80h = &af80 * H;
     g.bench_function("rotor_expm_80", |bn| bn.iter(|| expm(black_box(&af80h))));
     g.bench_function("rotor_lyap_c_72", |bn| {

@@ -400,20 +400,66 @@ pub(crate) fn dot(x: &[f64], y: &[f64]) -> f64 {
     s
 }
 
-/// `|| |A|^p ||_1` exactly, as the largest entry of `1^T |A|^p`, scaled by
-/// `scale^p` on the fly so that large norms cannot overflow.
-pub(crate) fn norm1_abs_power(a: &DMatrix<f64>, p: usize, scale: f64) -> f64 {
-    let n = a.nrows();
-    let abs: Vec<f64> = a.iter().map(|x| x.abs()).collect();
-    let mut v = vec![1.0; n];
-    let mut next = vec![0.0; n];
-    for _ in 0..p {
-        for (j, col) in abs.chunks_exact(n).enumerate() {
-            next[j] = scale * dot(col, &v);
+/// `|| |A|^p ||_1` exactly, as the largest entry of `1^T |A|^p`, for the
+/// backward-error test of every Padé degree. `|A|` is formed once, and the
+/// unscaled row vectors `1^T |A|^k` are kept, so that the tests for
+/// p = 7, 11, 15, 19 in turn cost 19 matrix-vector products, not 52.
+pub(crate) struct AbsPowers<'a> {
+    a: &'a DMatrix<f64>,
+    abs: Vec<f64>,
+    /// `1^T |A|^k` for `k = self.k`
+    v: Vec<f64>,
+    k: usize,
+    next: Vec<f64>,
+}
+
+impl<'a> AbsPowers<'a> {
+    /// Nothing is allocated until the first norm is asked for.
+    pub(crate) fn new(a: &'a DMatrix<f64>) -> Self {
+        Self {
+            a,
+            abs: Vec::new(),
+            v: Vec::new(),
+            k: 0,
+            next: Vec::new(),
         }
-        std::mem::swap(&mut v, &mut next);
     }
-    v.into_iter().fold(0.0, f64::max)
+
+    /// `|| |scale A|^p ||_1`. The scale is applied on the fly (not as
+    /// `scale^p` at the end) so that large norms cannot overflow; only the
+    /// unscaled sequence is kept (products with 1.0 are exact, so it is the
+    /// same as a fresh computation).
+    pub(crate) fn norm1(&mut self, p: usize, scale: f64) -> f64 {
+        let n = self.a.nrows();
+        if self.abs.is_empty() {
+            self.abs = self.a.iter().map(|x| x.abs()).collect();
+            self.v = vec![1.0; n];
+            self.next = vec![0.0; n];
+        }
+        if scale != 1.0 {
+            let mut v = vec![1.0; n];
+            let mut next = vec![0.0; n];
+            for _ in 0..p {
+                for (nj, col) in next.iter_mut().zip(self.abs.chunks_exact(n)) {
+                    *nj = scale * dot(col, &v);
+                }
+                std::mem::swap(&mut v, &mut next);
+            }
+            return v.into_iter().fold(0.0, f64::max);
+        }
+        if p < self.k {
+            self.v.fill(1.0);
+            self.k = 0;
+        }
+        while self.k < p {
+            for (nj, col) in self.next.iter_mut().zip(self.abs.chunks_exact(n)) {
+                *nj = dot(col, &self.v);
+            }
+            std::mem::swap(&mut self.v, &mut self.next);
+            self.k += 1;
+        }
+        self.v.iter().copied().fold(0.0, f64::max)
+    }
 }
 
 #[cfg(test)]

@@ -22,7 +22,7 @@
 use nalgebra::DMatrix;
 
 use super::balance::balance;
-use super::dense::{mul, norm1, norm1_abs_power, norm1_est_product, solve_augmented};
+use super::dense::{mul, norm1, norm1_est_product, solve_augmented, AbsPowers};
 
 /// Padé numerator coefficients b_0..b_m for m = 3, 5, 7, 9, 13.
 const B3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
@@ -88,8 +88,10 @@ pub fn expm(a: &DMatrix<f64>) -> DMatrix<f64> {
         return DMatrix::from_diagonal(&a.diagonal().map(f64::exp));
     }
     let (ab, d) = balance(a);
-    if d.iter().any(|&x| x != 1.0) && norm1(&ab) < norm1(a) {
-        let mut e = expm_unbalanced(&ab);
+    let a_norm = norm1(a);
+    let ab_norm = norm1(&ab);
+    if d.iter().any(|&x| x != 1.0) && ab_norm < a_norm {
+        let mut e = expm_unbalanced(&ab, ab_norm);
         // D e D^-1; d[i] * (1 / d[j]) is the exact power of two d[i] / d[j]
         for (col, dj) in e.as_mut_slice().chunks_exact_mut(n).zip(&d) {
             let inv = 1.0 / dj;
@@ -99,7 +101,7 @@ pub fn expm(a: &DMatrix<f64>) -> DMatrix<f64> {
         }
         return e;
     }
-    expm_unbalanced(a)
+    expm_unbalanced(a, a_norm)
 }
 
 /// The even powers of `A`, formed only when a degree test or the chosen
@@ -190,18 +192,20 @@ enum Choice {
 /// powers up to `A^6` (bounds first, see [`Powers`]) and estimates beyond.
 /// Leaves in `p` the powers the chosen approximant needs.
 fn choose(a: &DMatrix<f64>, a_norm: f64, p: &mut Powers) -> Choice {
-    if p.eta1_at_most(THETA[0].1) && ell(a, a_norm, 3, 1.0) == 0 {
+    let mut abs = AbsPowers::new(a);
+    let abs = &mut abs;
+    if p.eta1_at_most(THETA[0].1) && ell(abs, a_norm, 3, 1.0) == 0 {
         return Choice::Low(3);
     }
-    if p.eta1_at_most(THETA[1].1) && ell(a, a_norm, 5, 1.0) == 0 {
+    if p.eta1_at_most(THETA[1].1) && ell(abs, a_norm, 5, 1.0) == 0 {
         p.a4();
         return Choice::Low(5);
     }
     p.a6();
-    if p.eta3_at_most(THETA[2].1) && ell(a, a_norm, 7, 1.0) == 0 {
+    if p.eta3_at_most(THETA[2].1) && ell(abs, a_norm, 7, 1.0) == 0 {
         return Choice::Low(7);
     }
-    if p.eta3_at_most(THETA[3].1) && ell(a, a_norm, 9, 1.0) == 0 {
+    if p.eta3_at_most(THETA[3].1) && ell(abs, a_norm, 9, 1.0) == 0 {
         return Choice::Low(9);
     }
     let eta3 = p.d6().max(p.d8());
@@ -214,12 +218,12 @@ fn choose(a: &DMatrix<f64>, a_norm: f64, p: &mut Powers) -> Choice {
     } else {
         0
     };
-    Choice::High(s + ell(a, a_norm, 13, 0.5f64.powi(s)) as i32)
+    Choice::High(s + ell(abs, a_norm, 13, 0.5f64.powi(s)) as i32)
 }
 
-fn expm_unbalanced(a: &DMatrix<f64>) -> DMatrix<f64> {
+/// `a_norm` is `norm1(a)`, already known to the caller.
+fn expm_unbalanced(a: &DMatrix<f64>, a_norm: f64) -> DMatrix<f64> {
     let n = a.nrows();
-    let a_norm = norm1(a);
     let mut p = Powers::new(a);
     let s = match choose(a, a_norm, &mut p) {
         Choice::Low(3) => return pade_low(a, &[&p.a2], &B3),
@@ -327,7 +331,7 @@ fn pade_solve(u: DMatrix<f64>, v: DMatrix<f64>) -> DMatrix<f64> {
 /// error of r_m at `scale * A` asks for (0 when the theta bound is not
 /// pessimistic). `1 / |c_{2m+1}|` are the leading coefficients of the
 /// backward error series.
-fn ell(a: &DMatrix<f64>, a_norm: f64, m: usize, scale: f64) -> u32 {
+fn ell(abs: &mut AbsPowers<'_>, a_norm: f64, m: usize, scale: f64) -> u32 {
     let inv_c = match m {
         3 => 100800.0,
         5 => 10059033600.0,
@@ -335,7 +339,7 @@ fn ell(a: &DMatrix<f64>, a_norm: f64, m: usize, scale: f64) -> u32 {
         9 => 5914384781877411840000.0,
         _ => 113250775606021113483283660800000000.0,
     };
-    let p = norm1_abs_power(a, 2 * m + 1, scale);
+    let p = abs.norm1(2 * m + 1, scale);
     if p == 0.0 || a_norm == 0.0 {
         return 0;
     }
@@ -373,24 +377,26 @@ mod tests {
     /// formed and `d4, d6` taken exactly, no bounds.
     fn choose_eager(a: &DMatrix<f64>) -> Choice {
         let a_norm = norm1(a);
+        let mut abs = AbsPowers::new(a);
+        let abs = &mut abs;
         let a2 = mul(a, a);
         let a4 = mul(&a2, &a2);
         let a6 = mul(&a2, &a4);
         let d4 = norm1(&a4).powf(0.25);
         let d6 = norm1(&a6).powf(1.0 / 6.0);
         let eta1 = d4.max(d6);
-        if eta1 <= THETA[0].1 && ell(a, a_norm, 3, 1.0) == 0 {
+        if eta1 <= THETA[0].1 && ell(abs, a_norm, 3, 1.0) == 0 {
             return Choice::Low(3);
         }
-        if eta1 <= THETA[1].1 && ell(a, a_norm, 5, 1.0) == 0 {
+        if eta1 <= THETA[1].1 && ell(abs, a_norm, 5, 1.0) == 0 {
             return Choice::Low(5);
         }
         let d8 = norm1_est_product(&[&a4, &a4]).powf(0.125);
         let eta3 = d6.max(d8);
-        if eta3 <= THETA[2].1 && ell(a, a_norm, 7, 1.0) == 0 {
+        if eta3 <= THETA[2].1 && ell(abs, a_norm, 7, 1.0) == 0 {
             return Choice::Low(7);
         }
-        if eta3 <= THETA[3].1 && ell(a, a_norm, 9, 1.0) == 0 {
+        if eta3 <= THETA[3].1 && ell(abs, a_norm, 9, 1.0) == 0 {
             return Choice::Low(9);
         }
         let d10 = norm1_est_product(&[&a4, &a6]).powf(0.1);
@@ -400,7 +406,7 @@ mod tests {
         } else {
             0
         };
-        Choice::High(s + ell(a, a_norm, 13, 0.5f64.powi(s)) as i32)
+        Choice::High(s + ell(abs, a_norm, 13, 0.5f64.powi(s)) as i32)
     }
 
     #[test]
