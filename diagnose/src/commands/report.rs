@@ -172,7 +172,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     text.push_str(&describe(&model));
     text.push('\n');
     let names: Vec<String> = model.networks.iter().map(|n| format!("{} MSD", n.name)).collect();
-    let mut cols: Vec<(&str, bool)> = vec![("case", true), ("true fault", true), ("verdict", true), ("conf", false), ("p", false)];
+    let mut cols: Vec<(&str, bool)> = vec![("case", true), ("true fault", true), ("verdict", true), ("xi est", false), ("conf", false), ("p", false)];
     cols.extend(names.iter().map(|n| (n.as_str(), false)));
     cols.push(("", true));
     let mut t = Table::new(&cols);
@@ -184,6 +184,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             format!("{}{}", c.run.name, match (c.trained, args.train_on_healthy) { (true, true) => " (train, CV)", (true, false) => " (training run, in-sample)", _ => "" }),
             truth.clone().unwrap_or_else(|| if c.run.known_healthy() == Some(true) { "healthy".into() } else { "?".into() }),
             verdict,
+            c.verdict.model_fit.as_ref().filter(|_| c.verdict.faulty && c.verdict.method == crate::diagnosis::Locate::Model).map_or("-".into(), |m| f(m.hypotheses[0].xi, 2)),
             if c.verdict.faulty { f(c.verdict.confidence, 2) } else { "-".into() },
             crate::table::e(c.verdict.p_value, 1),
         ];
