@@ -18,6 +18,8 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use diagnose::corr::{CorrOptions, Correlator, Estimator};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 #[derive(Parser)]
 struct Args {
@@ -92,13 +94,8 @@ pub fn table3_pairs() -> Vec<(usize, usize)> {
 }
 
 fn generate(samples: usize, signals: usize, seed: u64) -> Vec<f64> {
-    let mut s = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
-    let mut u = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut u = move || rng.random_range(-0.5..0.5);
     // Per signal an AR(2) resonance r^2 e^{±i w}, driven by its own noise
     // plus the previous signal's output (a chain, as along the shaft).
     let coef: Vec<(f64, f64)> = (0..signals)
