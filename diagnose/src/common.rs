@@ -35,6 +35,14 @@ impl RotorArgs {
         }
     }
 
+    /// The rotor file's contents (default: the shipped rotor), errors naming the file.
+    pub fn spec(&self) -> Result<RotorSpec> {
+        match &self.rotor {
+            None => Ok(RotorSpec::default()),
+            Some(path) => RotorSpec::from_file(path).map_err(|e| self.in_file(e)),
+        }
+    }
+
     /// Like [`Self::load`], but for `--bearings linear:K:C` the AMB loop is
     /// not built, so a rotor whose AMB loop is unstable (e.g. one without
     /// material damping) can still be analysed on linear bearings.
@@ -42,11 +50,7 @@ impl RotorArgs {
         match bearings {
             Bearings::Amb => self.load(),
             Bearings::Linear { .. } => {
-                let spec = match &self.rotor {
-                    None => RotorSpec::default(),
-                    Some(path) => RotorSpec::from_file(path).map_err(|e| self.in_file(e))?,
-                };
-                RotorAmbSystem::without_loop_check(&spec).map_err(|e| self.in_file(e))
+                RotorAmbSystem::without_loop_check(&self.spec()?).map_err(|e| self.in_file(e))
             }
         }
     }

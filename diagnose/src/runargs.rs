@@ -140,12 +140,6 @@ impl BaselineArgs {
         if self.no_baseline {
             return Ok(None);
         }
-        match &self.rotor {
-            None => Ok(Some(RotorSpec::default())),
-            Some(p) => RotorSpec::from_file(p).map(Some).map_err(|e| match e {
-                e @ rotor_core::RotorError::InvalidParameter { .. } => Error::RotorFile { path: p.clone(), source: e },
-                e => Error::Rotor(e),
-            }),
-        }
+        crate::common::RotorArgs { rotor: self.rotor.clone(), json: false }.spec().map(Some)
     }
 }

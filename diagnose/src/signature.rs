@@ -32,8 +32,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use rotor_core::controller::AXES;
-use rotor_core::correlation::stationary_covariance;
-use rotor_core::linalg::expm;
+use rotor_core::correlation::{output_correlations, stationary_covariance};
 use rotor_core::spec::{FaultPosition, PaperCase, Segment};
 use rotor_core::{Model as FeModel, RotorAmbSystem, RotorSpec};
 use serde::{Deserialize, Serialize};
@@ -129,20 +128,7 @@ fn oracle(rotor: &RotorSpec, spec: &FeatureSpec, dt: f64, with_cov: bool) -> Res
     let idx = |s: &str| signals.iter().position(|x| x == s).expect("term signal listed by FeatureSpec::signals");
     let ts = terms(spec);
     // R(tau) = C P e^{A^T tau} C^T, tau >= 0 (DESIGN-NOTES 4).
-    let lagged = |step_s: f64, count: usize| -> Vec<DMatrix<f64>> {
-        let step = expm(&(cl.a.transpose() * step_s));
-        let ct = c.transpose();
-        let mut cp = &c * &p;
-        let mut out = Vec::with_capacity(count);
-        for k in 0..count {
-            if k > 0 {
-                cp = &cp * &step;
-            }
-            out.push(&cp * &ct);
-        }
-        out
-    };
-    let r = lagged(spec.decimate as f64 * dt, spec.lags);
+    let r = output_correlations(&p, &cl.a, &c, spec.decimate as f64 * dt, spec.lags - 1);
     let mut values = Vec::with_capacity(ts.len() * spec.lags);
     for (t, _, _) in &ts {
         for rk in &r {
@@ -162,18 +148,12 @@ fn feature_covariance(a: &DMatrix<f64>, p: &DMatrix<f64>, c: &DMatrix<f64>, spec
     let dd = spec.decimate as isize;
     let mh = (BARTLETT_HORIZON_S / dt).ceil() as isize;
     let mt = mh + 2 * (l as isize - 1) * dd + 1;
-    let step = expm(&(a.transpose() * dt));
-    let ct = c.transpose();
     let ns = c.nrows();
     // seq[x * ns + y][m + mt] = R_xy(m), m in [-mt, mt].
     let width = (2 * mt + 1) as usize;
     let mut seq = vec![vec![0.0; width]; ns * ns];
-    let mut cp = c * p;
-    for m in 0..=mt {
-        if m > 0 {
-            cp = &cp * &step;
-        }
-        let r = &cp * &ct;
+    for (m, r) in output_correlations(p, a, c, dt, mt as usize).iter().enumerate() {
+        let m = m as isize;
         for x in 0..ns {
             for y in 0..ns {
                 seq[x * ns + y][(mt + m) as usize] = r[(x, y)];

@@ -18,6 +18,23 @@ pub enum ModelError {
 }
 
 impl ModelError {
+    /// Refuses a communication step the model's exact step cannot take:
+    /// `max_step_s` is 0 when its matrices are not finite, else the largest
+    /// `h` whose matrix exponential does not overflow. `what` names the model
+    /// in the message ("plant", "controller").
+    pub fn check_step_size(h: f64, max_step_s: f64, what: &str) -> Result<(), ModelError> {
+        if max_step_s == 0.0 {
+            return Err(ModelError::Error(format!("the {what} matrices are not finite with these parameters: no step is possible")));
+        }
+        if h > max_step_s {
+            return Err(ModelError::Error(format!(
+                "communicationStepSize = {h:e} s is too large for the exact step of this {what} \
+                 (the matrix exponential of A h would overflow); at most {max_step_s:e} s"
+            )));
+        }
+        Ok(())
+    }
+
     /// A parameter (or input) with an offending value, named by its FMU
     /// variable name.
     pub fn invalid(name: &str, value: impl std::fmt::Display, reason: &str) -> Self {

@@ -335,19 +335,7 @@ impl FmuModel for AmbController {
             .stepper
             .as_mut()
             .ok_or_else(|| ModelError::Error("controller not initialized".into()))?;
-        if self.max_step_s == 0.0 {
-            return Err(ModelError::Error(
-                "the controller matrices are not finite with these parameters: no step is possible"
-                    .into(),
-            ));
-        }
-        if h > self.max_step_s {
-            return Err(ModelError::Error(format!(
-                "communicationStepSize = {h:e} s is too large for the exact step of this controller \
-                 (the matrix exponential of A h would overflow); at most {:e} s",
-                self.max_step_s
-            )));
-        }
+        ModelError::check_step_size(h, self.max_step_s, "controller")?;
         s.step(h).map_err(|e| ModelError::Error(e.to_string()))
     }
 

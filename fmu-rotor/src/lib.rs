@@ -785,19 +785,7 @@ impl FmuModel for RotorAmb {
             .plant
             .as_mut()
             .ok_or_else(|| ModelError::Error("plant not initialized".into()))?;
-        if self.max_step_s == 0.0 {
-            return Err(ModelError::Error(
-                "the plant matrices are not finite with these parameters: no step is possible"
-                    .into(),
-            ));
-        }
-        if h > self.max_step_s {
-            return Err(ModelError::Error(format!(
-                "communicationStepSize = {h:e} s is too large for the exact step of this plant \
-                 (the matrix exponential of A h would overflow); at most {:e} s",
-                self.max_step_s
-            )));
-        }
+        ModelError::check_step_size(h, self.max_step_s, "plant")?;
         plant.set_currents(self.currents_a);
         self.sensors = OnceCell::new();
         self.discs = OnceCell::new();

@@ -1,17 +1,8 @@
 //! Bad runs, column maps and model files: exit code 2 and a message that
 //! names the file, the column or the line, never a panic.
 
-use crate::util::{run, tmp};
+use crate::util::{refused, run, tmp};
 
-fn refused(args: &[&str], needles: &[&str]) {
-    let r = run(args);
-    assert_eq!(r.code, 2, "diagnose {args:?} must exit 2; stdout: {} stderr: {}", r.stdout, r.stderr);
-    assert!(!r.stderr.contains("panicked"), "no panic: {}", r.stderr);
-    for n in needles {
-        assert!(r.stderr.contains(n), "diagnose {args:?}: stderr should name `{n}`: {}", r.stderr);
-    }
-    assert!(r.stdout.is_empty(), "nothing on stdout: {}", r.stdout);
-}
 
 fn file(name: &str, text: &str) -> String {
     let p = tmp(name);

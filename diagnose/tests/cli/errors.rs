@@ -1,17 +1,8 @@
 //! Bad rotor files and bad arguments: exit code 2, a message naming the
 //! problem, never a panic.
 
-use crate::util::{rotor_file, rotor_with, run};
+use crate::util::{refused, rotor_file, rotor_with};
 
-fn expect_refused(args: &[&str], needles: &[&str]) {
-    let r = run(args);
-    assert_eq!(r.code, 2, "diagnose {args:?} must exit 2; stdout: {} stderr: {}", r.stdout, r.stderr);
-    assert!(!r.stderr.contains("panicked"), "no panic: {}", r.stderr);
-    for n in needles {
-        assert!(r.stderr.contains(n), "diagnose {args:?}: stderr should name `{n}`: {}", r.stderr);
-    }
-    assert!(r.stdout.is_empty(), "nothing on stdout: {}", r.stdout);
-}
 
 #[test]
 fn bad_rotor_files_exit_2_naming_file_field_and_value() {
@@ -34,10 +25,10 @@ fn bad_rotor_files_exit_2_naming_file_field_and_value() {
         let mut n = needles.clone();
         n.push(path.as_str());
         for cmd in [&["modes", "--rotor", path.as_str()][..], &["unbalance", "--speeds", "300:315:2", "--rotor", path.as_str()], &["export", "--out", "/nonexistent-never-written", "--rotor", path.as_str()]] {
-            expect_refused(cmd, &n);
+            refused(cmd, &n);
         }
     }
-    expect_refused(&["modes", "--rotor", "/no/such/rotor.toml"], &["/no/such/rotor.toml"]);
+    refused(&["modes", "--rotor", "/no/such/rotor.toml"], &["/no/such/rotor.toml"]);
 }
 
 #[test]
@@ -61,6 +52,6 @@ fn bad_arguments_exit_2() {
         (&["export", "--out", "/tmp/x", "--format", "csv"], "--format"),
         (&["no-such-command"], "no-such-command"),
     ] {
-        expect_refused(args, &[needle]);
+        refused(args, &[needle]);
     }
 }

@@ -9,6 +9,17 @@ pub struct Run {
     pub stderr: String,
 }
 
+/// `diagnose args` must exit 2 with every needle on stderr, nothing on stdout, no panic.
+pub fn refused(args: &[&str], needles: &[&str]) {
+    let r = run(args);
+    assert_eq!(r.code, 2, "diagnose {args:?} must exit 2; stdout: {} stderr: {}", r.stdout, r.stderr);
+    assert!(!r.stderr.contains("panicked"), "no panic: {}", r.stderr);
+    for n in needles {
+        assert!(r.stderr.contains(n), "diagnose {args:?}: stderr should name `{n}`: {}", r.stderr);
+    }
+    assert!(r.stdout.is_empty(), "nothing on stdout: {}", r.stdout);
+}
+
 pub fn run(args: &[&str]) -> Run {
     let out = Command::new(env!("CARGO_BIN_EXE_diagnose")).args(args).output().expect("the diagnose binary runs");
     Run {
