@@ -3,60 +3,19 @@
 //! Why not just nalgebra's LU: its factorisation and triangular solves are
 //! unblocked and generic, so an 80x80 solve with 80 right-hand sides runs at
 //! a third of the speed of a matrix product. Here the trailing updates go
-//! through `gemm`, which nalgebra hands to `matrixmultiply` (runtime AVX/FMA
-//! dispatch), and the solve is folded into the factorisation by carrying the
-//! right-hand side as extra columns.
+//! through the shared product kernel (`product::gemm`), and the solve is
+//! folded into the factorisation by carrying the right-hand side as extra
+//! columns.
 
-use nalgebra::{DMatrix, Dyn, MatrixView, MatrixViewMut};
+use nalgebra::{DMatrix, Dyn, MatrixViewMut};
 
-/// A view with arbitrary row and column strides.
-pub(crate) type StridedView<'a> = MatrixView<'a, f64, Dyn, Dyn, Dyn, Dyn>;
+use super::product::{gemm, StridedView};
 type StridedViewMut<'a> = MatrixViewMut<'a, f64, Dyn, Dyn, Dyn, Dyn>;
 
 use crate::error::{Result, RotorError};
 
 /// Panel width of the blocked LU. 16 keeps the panels in L1 for n <= 300.
 const NB: usize = 16;
-
-/// `C = A * B` through matrixmultiply.
-pub(crate) fn mul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
-    let mut c = DMatrix::zeros(a.nrows(), b.ncols());
-    c.gemm(1.0, a, b, 0.0);
-    c
-}
-
-/// Transposed view of a column-major matrix without copying (strides swapped),
-/// so that products with `A^T` also run in matrixmultiply.
-pub(crate) fn tview(a: &DMatrix<f64>) -> StridedView<'_> {
-    let (r, c) = a.shape();
-    // element (i, j) of the view is a[(j, i)] = data[j + i * r]
-    StridedView::from_slice_with_strides_generic(a.as_slice(), Dyn(c), Dyn(r), Dyn(r), Dyn(1))
-}
-
-/// nalgebra sends a product to matrixmultiply only when all of these exceed
-/// 5; its fallback for tiny products mishandles non-unit row strides, so
-/// strided views are used only above that size.
-const SMALL_DIM: usize = 5;
-
-/// `A * B^T`.
-pub(crate) fn mul_nt(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
-    if a.nrows() <= SMALL_DIM || a.ncols() <= SMALL_DIM || b.nrows() <= SMALL_DIM {
-        return a * b.transpose();
-    }
-    let mut c = DMatrix::zeros(a.nrows(), b.nrows());
-    c.gemm(1.0, a, &tview(b), 0.0);
-    c
-}
-
-/// `A^T * B`.
-pub(crate) fn mul_tn(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
-    if a.nrows() <= SMALL_DIM || a.ncols() <= SMALL_DIM || b.ncols() <= SMALL_DIM {
-        return a.tr_mul(b);
-    }
-    let mut c = DMatrix::zeros(a.ncols(), b.ncols());
-    c.gemm(1.0, &tview(a), b, 0.0);
-    c
-}
 
 /// Induced 1-norm (largest absolute column sum). Four columns at a time:
 /// each sum is still the plain left-to-right one, but four independent add
@@ -263,24 +222,9 @@ fn axpy_neg(y: &mut [f64], x: &[f64], f: f64) {
     }
 }
 
-/// `C -= A B` on strided views. Only products above `SMALL_DIM` go to
-/// nalgebra's `gemm`: its fallback below corrupts memory on views with a
-/// non-unit row stride (seen at n = 19, a 3-row last block).
+/// `C -= A B` on strided views.
 fn gemm_sub(c: &mut StridedViewMut<'_>, a: &StridedView<'_>, b: &StridedView<'_>) {
-    let (rows, inner) = a.shape();
-    let cols = b.ncols();
-    if rows > SMALL_DIM && cols > SMALL_DIM && inner > SMALL_DIM {
-        c.gemm(-1.0, a, b, 1.0);
-        return;
-    }
-    for j in 0..cols {
-        for l in 0..inner {
-            let f = b[(l, j)];
-            for i in 0..rows {
-                c[(i, j)] -= a[(i, l)] * f;
-            }
-        }
-    }
+    gemm(c, -1.0, a, b, 1.0);
 }
 
 /// `(rows, cols)` view of `d[off..]` with `(row, column)` strides.

@@ -22,7 +22,8 @@
 use nalgebra::DMatrix;
 
 use super::balance::balance;
-use super::dense::{mul, norm1, norm1_est_product, solve_augmented, AbsPowers};
+use super::dense::{norm1, norm1_est_product, solve_augmented, AbsPowers};
+use super::product::{gemm, mul};
 
 /// Padé numerator coefficients b_0..b_m for m = 3, 5, 7, 9, 13.
 const B3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
@@ -270,21 +271,18 @@ fn expm_unbalanced(a: &DMatrix<f64>, a_norm: f64) -> DMatrix<f64> {
         u_low[(i, i)] += b[1];
         v_low[(i, i)] += b[0];
     }
-    // U = A (A6 u_in + u_low), V = A6 v_in + v_low (all at scale c). The
-    // products are formed before the low terms are added: with beta = 1
-    // nalgebra's small-size path would sum in another order.
-    let mut u_inner = DMatrix::zeros(n, n);
-    u_inner.gemm(c6, a6, &u_in, 0.0);
-    add_assign(&mut u_inner, &u_low);
-    let mut v = u_low; // buffer reuse, overwritten (beta = 0)
-    v.gemm(c6, a6, &v_in, 0.0);
-    add_assign(&mut v, &v_low);
+    // U = A (A6 u_in + u_low), V = A6 v_in + v_low (all at scale c), the
+    // low terms accumulated by the products themselves (beta = 1).
+    let mut u_inner = u_low;
+    gemm(&mut u_inner, c6, a6, &u_in, 1.0);
+    let mut v = v_low;
+    gemm(&mut v, c6, a6, &v_in, 1.0);
     let mut u = u_in;
-    u.gemm(c, a, &u_inner, 0.0);
+    gemm(&mut u, c, a, &u_inner, 0.0);
     let mut r = pade_solve(u, v);
     let mut tmp = v_in;
     for _ in 0..s {
-        tmp.gemm(1.0, &r, &r, 0.0);
+        gemm(&mut tmp, 1.0, &r, &r, 0.0);
         std::mem::swap(&mut r, &mut tmp);
     }
     r
@@ -309,7 +307,7 @@ fn pade_low(a: &DMatrix<f64>, pows: &[&DMatrix<f64>], b: &[f64]) -> DMatrix<f64>
         }
     }
     let mut u = DMatrix::zeros(n, n);
-    u.gemm(1.0, a, &u_inner, 0.0);
+    gemm(&mut u, 1.0, a, &u_inner, 0.0);
     pade_solve(u, v)
 }
 
@@ -350,13 +348,6 @@ fn ell(abs: &mut AbsPowers<'_>, a_norm: f64, m: usize, scale: f64) -> u32 {
         v as u32
     } else {
         0
-    }
-}
-
-/// `x += y` elementwise on the column-major storage.
-fn add_assign(x: &mut DMatrix<f64>, y: &DMatrix<f64>) {
-    for (xi, yi) in x.as_mut_slice().iter_mut().zip(y.as_slice()) {
-        *xi += yi;
     }
 }
 

@@ -10,7 +10,7 @@
 use nalgebra::DMatrix;
 
 use super::balance::balance;
-use super::dense::{mul, mul_nt};
+use super::product::{mul, mul_nt};
 use super::expm::expm;
 
 /// `E{x(t) x(t + tau)^T} = P e^{A^T tau}` for `tau >= 0`.

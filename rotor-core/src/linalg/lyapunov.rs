@@ -21,7 +21,8 @@
 use nalgebra::DMatrix;
 
 use super::balance::{balance, scale_in, scale_out};
-use super::dense::{mul, mul_nt, mul_tn, solve, symmetrize};
+use super::dense::{solve, symmetrize};
+use super::product::{mul, mul_nt, mul_tn};
 use super::schur::real_schur;
 use super::sylvester::{solve_schur_form, Kind};
 use crate::error::{Result, RotorError};

@@ -5,8 +5,8 @@
 //! Everything is `DMatrix<f64>` and pure Rust (no LAPACK): the FMUs must
 //! build without system libraries. The kernels are written for the model
 //! sizes of this project (tens to a few hundred states): unblocked where
-//! that is fastest, with the O(n^3) bulk routed through nalgebra's `gemm`
-//! (matrixmultiply). Sign convention for Ljapunov: `A X + X A^T + Q = 0`.
+//! that is fastest, with the O(n^3) bulk routed through one product kernel
+//! (`product.rs`, the `gemm` crate). Sign convention for Ljapunov: `A X + X A^T + Q = 0`.
 //!
 //! Rotor state matrices are graded (`||A||_1 ~ omega_max^2`, spectrum
 //! `~ omega_max`), so `expm`, the Ljapunov solvers and the lag recursion all
@@ -19,6 +19,7 @@ mod hessenberg;
 mod lagged;
 mod lanv2;
 mod lyapunov;
+mod product;
 mod psd;
 mod schur;
 mod sylvester;

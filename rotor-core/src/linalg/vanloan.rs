@@ -11,7 +11,8 @@
 
 use nalgebra::DMatrix;
 
-use super::dense::{mul_tn, norm1, symmetrize};
+use super::dense::{norm1, symmetrize};
+use super::product::mul_tn;
 use super::expm::expm;
 
 /// `(Phi, Qd)` with `Phi = e^{A h}` and
