@@ -279,15 +279,16 @@ impl FmuModel for AmbController {
     }
 
     fn get_f64(&self, r: ValueReference) -> Result<f64, ModelError> {
+        // The outputs a master reads every step first.
+        if (vr::CURRENT..vr::CURRENT + 4).contains(&r) {
+            return Ok(self.currents()[(r - vr::CURRENT) as usize]);
+        }
         Ok(match r {
             r if (vr::A0..vr::A0 + 6).contains(&r) => self.tf.denominator[(r - vr::A0) as usize],
             r if (vr::C0..vr::C0 + 6).contains(&r) => self.tf.numerator[(r - vr::C0) as usize],
             vr::KS => self.ks,
             vr::KP => self.kp,
             r if (vr::INPUT..vr::INPUT + 4).contains(&r) => self.input_m[(r - vr::INPUT) as usize],
-            r if (vr::CURRENT..vr::CURRENT + 4).contains(&r) => {
-                self.currents()[(r - vr::CURRENT) as usize]
-            }
             r if (vr::STATE..vr::STATE + 24).contains(&r) => {
                 self.states()[(r - vr::STATE) as usize]
             }
@@ -296,6 +297,14 @@ impl FmuModel for AmbController {
     }
 
     fn set_f64(&mut self, r: ValueReference, v: f64) -> Result<(), ModelError> {
+        // The inputs a master sets every step first.
+        if (vr::INPUT..vr::INPUT + 4).contains(&r) {
+            self.input_m[(r - vr::INPUT) as usize] = v;
+            if let Some(s) = &mut self.stepper {
+                s.set_input(self.input_m);
+            }
+            return Ok(());
+        }
         match r {
             r if (vr::A0..vr::A0 + 6).contains(&r) => {
                 self.tf.denominator[(r - vr::A0) as usize] = v
@@ -303,12 +312,6 @@ impl FmuModel for AmbController {
             r if (vr::C0..vr::C0 + 6).contains(&r) => self.tf.numerator[(r - vr::C0) as usize] = v,
             vr::KS => self.ks = v,
             vr::KP => self.kp = v,
-            r if (vr::INPUT..vr::INPUT + 4).contains(&r) => {
-                self.input_m[(r - vr::INPUT) as usize] = v;
-                if let Some(s) = &mut self.stepper {
-                    s.set_input(self.input_m);
-                }
-            }
             r => return Err(ModelError::unknown_vr(r, "Float64 parameter or input")),
         }
         Ok(())

@@ -593,7 +593,8 @@ fn exact_step_limit(plant: &PlantStepper, spec: &RotorSpec) -> f64 {
     }
 }
 
-const STATE_FORMAT: u32 = 1;
+/// 2: the noise generator became xoshiro256++ (a 32-byte state; was ChaCha12).
+const STATE_FORMAT: u32 = 2;
 
 /// The FMU name of a rotor-file field named in a `RotorError`.
 fn fmu_name(field: &str) -> String {
@@ -705,6 +706,11 @@ impl FmuModel for RotorAmb {
     }
 
     fn get_f64(&self, r: ValueReference) -> Result<f64, ModelError> {
+        // The outputs a master reads every step first; parameters after.
+        if (vr::BEARING..vr::BEARING + 4).contains(&r) {
+            let p = self.plant.as_ref();
+            return Ok(self.sensors.get_or_init(|| p.map_or([0.0; 4], |p| p.sensor_m()))[(r - vr::BEARING) as usize]);
+        }
         if let Some(v) = self.get_param(r, VarType::Float64) {
             return Ok(v.as_f64());
         }
@@ -721,12 +727,6 @@ impl FmuModel for RotorAmb {
                 // disc_signals: [y_d1..y_d4, z_d1..z_d4, vy_d1..vy_d4, vz_d1..vz_d4]
                 let i = (r - vr::DISC) as usize;
                 disc(4 * (i % 4) + i / 4)
-            }
-            r if (vr::BEARING..vr::BEARING + 4).contains(&r) => {
-                let p = self.plant.as_ref();
-                self.sensors
-                    .get_or_init(|| p.map_or([0.0; 4], |p| p.sensor_m()))
-                    [(r - vr::BEARING) as usize]
             }
             vr::SHAFT_SPEED => self.params.spec.operation.speed_rad_s,
             vr::KM_Z => self.km().0,

@@ -13,7 +13,7 @@ use crate::error::{Result, RotorError};
 use kernel::{AxisOutputMatrix, AxisStepMatrix, OutputMatrix, StepMatrix};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha12Rng;
+use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_distr::StandardNormal;
 
 /// Few distinct step sizes are used in practice; keep the last ones.
@@ -40,24 +40,29 @@ fn cached<T>(cache: &mut Vec<(u64, T)>, h: f64, build: impl FnOnce() -> Result<T
     Ok(cache.len() - 1)
 }
 
-/// The random generator's full state: seed, stream and position, so that a
-/// restored stepper continues with the very same noise.
+/// The noise generator. Why xoshiro256++ and not ChaCha: a step draws one
+/// Gaussian per column of the noise factor (~38), and with ChaCha12 that
+/// sampling was a fifth of a closed-loop step (5 ns per 64-bit word on the
+/// 2-core Zen 1 here, against ~1.3 ns). The streams are for simulation, not
+/// for secrets: xoshiro256++ (Blackman & Vigna 2021) passes BigCrush and
+/// PractRand, is defined by integer operations only (the same numbers on
+/// every platform), and its whole state is 32 bytes, saved and restored
+/// exactly with the FMU state.
+type NoiseRng = Xoshiro256PlusPlus;
+
+/// The random generator's full state (its four 64-bit words, little-endian),
+/// so that a restored stepper continues with the very same noise.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RngState {
-    pub seed: [u8; 32],
-    pub stream: u64,
-    pub word_pos: u128,
+    pub words: [u8; 32],
 }
 
-fn rng_state(rng: &ChaCha12Rng) -> RngState {
-    RngState { seed: rng.get_seed(), stream: rng.get_stream(), word_pos: rng.get_word_pos() }
+fn rng_state(rng: &NoiseRng) -> RngState {
+    RngState { words: rng.state() }
 }
 
-fn rng_from(state: &RngState) -> ChaCha12Rng {
-    let mut rng = ChaCha12Rng::from_seed(state.seed);
-    rng.set_stream(state.stream);
-    rng.set_word_pos(state.word_pos);
-    rng
+fn rng_from(state: &RngState) -> NoiseRng {
+    NoiseRng::from_seed(state.words)
 }
 
 /// Complete dynamic state of a [`PlantStepper`].
@@ -71,16 +76,14 @@ pub struct PlantState {
 
 impl PlantState {
     /// Little-endian byte image (FMU state serialization): `n: u64`, `x`,
-    /// currents, sensor noise, RNG seed, stream, word position.
+    /// currents, sensor noise, the RNG's 32-byte state.
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(8 * (self.x.len() + 10) + 56);
+        let mut out = Vec::with_capacity(8 * (self.x.len() + 9) + 32);
         out.extend_from_slice(&(self.x.len() as u64).to_le_bytes());
         for v in self.x.iter().chain(&self.currents_a).chain(&self.sensor_noise_m) {
             out.extend_from_slice(&v.to_le_bytes());
         }
-        out.extend_from_slice(&self.rng.seed);
-        out.extend_from_slice(&self.rng.stream.to_le_bytes());
-        out.extend_from_slice(&self.rng.word_pos.to_le_bytes());
+        out.extend_from_slice(&self.rng.words);
         out
     }
 
@@ -88,7 +91,7 @@ impl PlantState {
     pub fn from_bytes(b: &[u8]) -> Result<PlantState> {
         let bad = || RotorError::invalid("serialized plant state", format!("{} bytes", b.len()), "is not a plant state image");
         let n = u64::from_le_bytes(b.get(..8).ok_or_else(bad)?.try_into().unwrap()) as usize;
-        if n > 1 << 20 || b.len() != 8 + 8 * (n + 8) + 32 + 8 + 16 {
+        if n > 1 << 20 || b.len() != 8 + 8 * (n + 8) + 32 {
             return Err(bad());
         }
         let f = |i: usize| f64::from_le_bytes(b[8 + 8 * i..16 + 8 * i].try_into().unwrap());
@@ -97,11 +100,7 @@ impl PlantState {
             x: (0..n).map(f).collect(),
             currents_a: std::array::from_fn(|k| f(n + k)),
             sensor_noise_m: std::array::from_fn(|k| f(n + 4 + k)),
-            rng: RngState {
-                seed: b[o..o + 32].try_into().unwrap(),
-                stream: u64::from_le_bytes(b[o + 32..o + 40].try_into().unwrap()),
-                word_pos: u128::from_le_bytes(b[o + 40..o + 56].try_into().unwrap()),
-            },
+            rng: RngState { words: b[o..o + 32].try_into().unwrap() },
         })
     }
 }
@@ -133,7 +132,7 @@ pub struct PlantStepper {
     sensor_clean_m: [f64; 4],
     currents_a: [f64; 4],
     sensor_noise_m: [f64; 4],
-    rng: ChaCha12Rng,
+    rng: NoiseRng,
 }
 
 impl PlantStepper {
@@ -151,7 +150,7 @@ impl PlantStepper {
             sensor_clean_m: [0.0; 4],
             currents_a: [0.0; 4],
             sensor_noise_m: [0.0; 4],
-            rng: ChaCha12Rng::seed_from_u64(seed),
+            rng: NoiseRng::seed_from_u64(seed),
         }
     }
 
