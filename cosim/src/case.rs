@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use serde_json::{json, Value};
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::fmu::Fmu;
 use crate::master::Loop;
 use crate::output::{sidecar, Recorder};
@@ -63,6 +63,9 @@ pub fn run(case: &Case, b: &Binding, fmus: [&Fmu; 2], dir: &Path, verbose: bool,
             if pending == REPORT_EVERY {
                 progress(pending);
                 pending = 0;
+                if let Some(signal) = crate::interrupt::received() {
+                    return Err(Error::interrupted(format!("interrupted by {signal} at t = {} s", lp.time())));
+                }
             }
         }
         progress(pending);

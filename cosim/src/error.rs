@@ -18,6 +18,9 @@ pub mod exit {
     pub const SIMULATION: u8 = 3;
     /// Results could not be written (output directory, disk full, ...).
     pub const OUTPUT: u8 = 4;
+    /// Interrupted (SIGINT or SIGTERM): the running cases are left
+    /// incomplete and a rerun redoes them (128 + SIGINT, as a shell reports it).
+    pub const INTERRUPTED: u8 = 130;
 }
 
 /// What went wrong, as far as the caller of `cosim` is concerned.
@@ -27,6 +30,8 @@ pub enum Kind {
     BadInput,
     Simulation,
     Output,
+    /// Last: it decides the exit code when other cases also failed.
+    Interrupted,
 }
 
 impl Kind {
@@ -36,6 +41,7 @@ impl Kind {
             Kind::BadInput => exit::BAD_INPUT,
             Kind::Simulation => exit::SIMULATION,
             Kind::Output => exit::OUTPUT,
+            Kind::Interrupted => exit::INTERRUPTED,
         }
     }
 }
@@ -57,6 +63,9 @@ impl Error {
     }
     pub fn output(message: impl Into<String>) -> Error {
         Error { kind: Kind::Output, message: message.into() }
+    }
+    pub fn interrupted(message: impl Into<String>) -> Error {
+        Error { kind: Kind::Interrupted, message: message.into() }
     }
     pub fn internal(message: impl Into<String>) -> Error {
         Error { kind: Kind::Internal, message: message.into() }

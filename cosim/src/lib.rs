@@ -13,6 +13,7 @@
 pub mod case;
 pub mod error;
 pub mod fmu;
+pub mod interrupt;
 pub mod master;
 pub mod output;
 pub mod resolve;

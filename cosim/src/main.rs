@@ -1,5 +1,6 @@
 //! `cosim`: run rotor-AMB co-simulation campaigns through the FMI API.
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -12,7 +13,8 @@ use cosim::{ssp, ui};
 
 const EXIT_CODES: &str = "Exit codes: 0 ok; 1 internal error; 2 bad input (command line, scenario, \
 variable names or values, missing/corrupt FMU, wrong FMI version); 3 simulation failure \
-(FMU error in a step, diverging loop); 4 results could not be written.";
+(FMU error in a step, diverging loop); 4 results could not be written; 130 interrupted (SIGINT or \
+SIGTERM; the running cases are left incomplete, rerun to redo them).";
 
 #[derive(Parser)]
 #[command(name = "cosim", version, about = "Co-simulation master for the rotor-AMB FMUs (FMI 2.0 / 3.0 Co-Simulation)", after_help = EXIT_CODES)]
@@ -68,7 +70,8 @@ enum Command {
         /// Scenario name (needed when the campaign has several).
         #[arg(long)]
         scenario: Option<String>,
-        /// Scenario or campaign file; default: the default scenario.
+        /// Scenario or campaign file (e.g. scenarios/paper.toml); default: the
+        /// built-in scenario "default" (all FMU defaults).
         #[arg(long)]
         campaign: Option<PathBuf>,
     },
@@ -93,20 +96,34 @@ fn main_result(cli: Cli) -> Result<()> {
         }
         Command::List { file, out, only, shard } => {
             let cases = run::select(&file, &Options { only, shard, ..Options::default() })?;
+            let mut stdout = std::io::stdout().lock();
             for c in &cases {
                 let status = match &out {
                     Some(dir) if cosim::output::sidecar::is_complete(dir, c) => "complete",
                     Some(_) => "todo",
                     None => "-",
                 };
-                println!("{}\t{} steps\t{}", c.name, c.steps(), status);
+                match writeln!(stdout, "{}\t{} steps\t{}", c.name, c.steps(), status) {
+                    Ok(()) => {}
+                    // `cosim list ... | head`: the reader has what it wanted.
+                    Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(()),
+                    Err(e) => return Err(Error::output(format!("stdout: {e}"))),
+                }
             }
             Ok(())
         }
         Command::Ssp { out, scenario, campaign } => {
             let cases = match &campaign {
                 Some(f) => scenario::load(f)?,
-                None => scenario::parse("name = \"default\"", std::path::Path::new("."), "default")?,
+                // As `cosim run`, which always takes a file: no campaign is implied.
+                None => match scenario.as_deref() {
+                    Some(name) if name != "default" => {
+                        return Err(Error::bad_input(format!(
+                            "--scenario {name}: without --campaign there is only the built-in scenario \"default\"; pass the file that defines {name}, e.g. --campaign scenarios/paper.toml"
+                        )))
+                    }
+                    _ => scenario::parse("name = \"default\"", std::path::Path::new("."), "default")?,
+                },
             };
             let case = pick(cases, scenario.as_deref())?;
             if case.ordering != scenario::Ordering::Jacobi {
@@ -129,6 +146,11 @@ fn main() -> ExitCode {
     };
     match std::panic::catch_unwind(|| main_result(cli)) {
         Ok(Ok(())) => ExitCode::from(exit::OK),
+        // Its lines already say what happened and what to do.
+        Ok(Err(e)) if e.kind == cosim::error::Kind::Interrupted => {
+            ui::eprintln(&e.message);
+            ExitCode::from(e.kind.exit_code())
+        }
         Ok(Err(e)) => {
             ui::eprintln(&format!("error: {}", e.message));
             ExitCode::from(e.kind.exit_code())

@@ -137,7 +137,8 @@ pub fn bind(case: &Case, mds: [&ModelDescription; 2]) -> Result<Binding> {
         for (name, value) in given {
             match md.variable(name) {
                 None => errors.push(unknown(&format!("{} parameter", role.name()), name, parameters())),
-                Some(v) if v.causality != "parameter" => errors.push(format!("{} variable \"{name}\" is an {}, not a parameter", role.name(), v.causality)),
+                // An input nothing feeds may be held at a value given here.
+                Some(v) if v.causality != "parameter" && v.causality != "input" => errors.push(format!("{} variable \"{name}\" is an {}, not a parameter", role.name(), v.causality)),
                 Some(_) if role == Role::Plant && name == SEED_VARIABLE => errors.push(format!("set the seed with `seed = ...`, not plant.{SEED_VARIABLE}")),
                 Some(v) => match typed(v, value, md.fmi_major) {
                     Ok(x) => params[role.index()].push((v.clone(), x)),
@@ -154,6 +155,7 @@ pub fn bind(case: &Case, mds: [&ModelDescription; 2]) -> Result<Binding> {
     }
     let columns = columns(case, mds, &mut errors);
     let couplings = couplings(case, mds, &mut errors);
+    check_inputs(case, mds, &couplings, &params, &mut errors);
     if errors.is_empty() {
         Ok(Binding { params, columns, couplings })
     } else {
@@ -248,14 +250,53 @@ fn couplings(case: &Case, mds: [&ModelDescription; 2], errors: &mut Vec<String>)
             errors.push("no plant output has the name of a controller input, or vice versa: nothing to couple (give `connections`)".into());
         }
     }
+    out
+}
+
+/// The model names of the FMUs this master is written for, by role.
+const MODEL_NAMES: [&str; 2] = ["RotorAmb", "AmbController"];
+
+/// Every input must be fed by a coupling or held at a value the scenario
+/// gives: an input left at its start value opens the loop, and the run
+/// would "succeed" with a free-floating rotor. Swapped FMUs are named as
+/// such, since they also put the seed and the `[plant]` values on the
+/// wrong model.
+fn check_inputs(case: &Case, mds: [&ModelDescription; 2], couplings: &[Coupling], set: &[Vec<(Variable, Value)>; 2], errors: &mut Vec<String>) {
+    let mut open = Vec::new();
     for r in Role::BOTH {
-        for v in mds[r.index()].variables.iter().filter(|v| v.causality == "input") {
-            if !out.iter().any(|c| c.to.0 == r && c.to.1.vr == v.vr) {
-                crate::ui::eprintln(&format!("warning: {}: {} input {} is not connected (stays at its start value)", case.name, r.name(), v.name));
+        let i = r.index();
+        for v in mds[i].variables.iter().filter(|v| v.causality == "input") {
+            let connected = couplings.iter().any(|c| c.to.0 == r && c.to.1.vr == v.vr);
+            let given = set[i].iter().any(|(w, _)| w.vr == v.vr);
+            if connected && given {
+                errors.push(format!("{} input {} is connected, so [{}] cannot also set it", r.name(), v.name, r.name()));
+            } else if !connected && !given {
+                open.push(format!("{}.{}", r.name(), v.name));
             }
         }
     }
-    out
+    let swapped = mds[0].model_name == MODEL_NAMES[1] || mds[1].model_name == MODEL_NAMES[0];
+    if swapped {
+        errors.push(format!(
+            "plant_fmu and controller_fmu look swapped: plant_fmu {} is model {} and controller_fmu {} is model {} (the plant is {}, the controller {})",
+            case.plant_fmu.display(),
+            mds[0].model_name,
+            case.controller_fmu.display(),
+            mds[1].model_name,
+            MODEL_NAMES[0],
+            MODEL_NAMES[1]
+        ));
+    }
+    if !open.is_empty() {
+        errors.push(format!(
+            "{} input{} neither connected nor set by the scenario: {} (couple {} with `connections`, or hold {} at a value in [plant] / [controller])",
+            open.len(),
+            if open.len() == 1 { " is" } else { "s are" },
+            open.join(", "),
+            if open.len() == 1 { "it" } else { "them" },
+            if open.len() == 1 { "it" } else { "them" },
+        ));
+    }
 }
 
 #[cfg(test)]

@@ -118,7 +118,17 @@ pub fn run(file: &Path, opts: &Options) -> Result<()> {
     }
     let loaded = bind_all(cases)?;
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::output(format!("--out {}: {e}", opts.out.display())))?;
-    let (todo, done): (Vec<_>, Vec<_>) = loaded.into_iter().partition(|(c, _, _)| !crate::output::sidecar::is_complete(&opts.out, c));
+    let (todo, done): (Vec<_>, Vec<_>) = loaded.into_iter().partition(|(c, _, f)| {
+        use crate::output::sidecar::{is_complete, stale_fmus};
+        if !is_complete(&opts.out, c) {
+            return true;
+        }
+        let stale = stale_fmus(&opts.out, c, [&f[0], &f[1]]);
+        if !stale.is_empty() {
+            ui::eprintln(&format!("rerun {}: its outputs were made with another {} FMU build", c.name, stale.join(" and ")));
+        }
+        !stale.is_empty()
+    });
     for (c, _, _) in &done {
         ui::eprintln(&format!("skip {}: complete outputs exist", c.name));
     }
@@ -132,9 +142,13 @@ pub fn run(file: &Path, opts: &Options) -> Result<()> {
     let finished = AtomicUsize::new(0);
     let failures: Mutex<Vec<(String, Error)>> = Mutex::new(Vec::new());
     let jobs = opts.jobs.clamp(1, todo.len());
+    crate::interrupt::install();
     std::thread::scope(|s| {
         for _ in 0..jobs {
             s.spawn(|| loop {
+                if crate::interrupt::received().is_some() {
+                    break;
+                }
                 let i = next.fetch_add(1, AtomicOrdering::Relaxed);
                 let Some((c, b, fmus)) = todo.get(i) else { break };
                 let progress = |n: u64| pb.inc(n);
@@ -143,6 +157,12 @@ pub fn run(file: &Path, opts: &Options) -> Result<()> {
                 pb.set_message(format!("{n}/{} cases", todo.len()));
                 match r {
                     Ok(d) => ui::eprintln(&format!("done {}: {} steps, {} rows, {:.2} s ({:.1} simulated s per wall s)", c.name, d.steps, d.rows, d.total_s, d.steps as f64 * c.step_s / d.loop_s.max(1e-9))),
+                    // Reported once, at the end, with the cases never started.
+                    Err(e) if e.kind == Kind::Interrupted => {
+                        if let Ok(mut f) = failures.lock() {
+                            f.push((c.name.clone(), e));
+                        }
+                    }
                     Err(e) => {
                         ui::eprintln(&format!("FAILED {}: {}", c.name, e.message));
                         if let Ok(mut f) = failures.lock() {
@@ -156,10 +176,31 @@ pub fn run(file: &Path, opts: &Options) -> Result<()> {
     pb.finish_and_clear();
     ui::set_bar(None);
     let failures = failures.into_inner().unwrap_or_default();
+    let not_started = todo.len().saturating_sub(finished.into_inner());
+    if let Some(signal) = crate::interrupt::received().filter(|_| not_started > 0 || failures.iter().any(|(_, e)| e.kind == Kind::Interrupted)) {
+        return Err(interrupted(signal, &failures, not_started));
+    }
     if failures.is_empty() {
         return Ok(());
     }
     let kind = failures.iter().map(|(_, e)| e.kind).max().unwrap_or(Kind::Simulation);
     let list: Vec<String> = failures.iter().map(|(n, e)| format!("  {n}: {}", e.message)).collect();
     Err(Error { kind, message: format!("{} of {} cases failed:\n{}", failures.len(), todo.len(), list.join("\n")) })
+}
+
+/// One line per case the signal stopped (their sidecars say incomplete),
+/// then the other failures and the cases never started, if any.
+fn interrupted(signal: &str, failures: &[(String, Error)], not_started: usize) -> Error {
+    let mut lines: Vec<String> = failures.iter().filter(|(_, e)| e.kind == Kind::Interrupted).map(|(n, _)| format!("interrupted: case {n} left incomplete; rerun to redo it")).collect();
+    if lines.is_empty() {
+        lines.push(format!("interrupted by {signal} between cases"));
+    }
+    let other: Vec<String> = failures.iter().filter(|(_, e)| e.kind != Kind::Interrupted).map(|(n, e)| format!("  {n}: {}", e.message)).collect();
+    if !other.is_empty() {
+        lines.push(format!("{} other cases failed:\n{}", other.len(), other.join("\n")));
+    }
+    if not_started > 0 {
+        lines.push(format!("interrupted: {not_started} cases not started; rerun to run them"));
+    }
+    Error::interrupted(lines.join("\n"))
 }

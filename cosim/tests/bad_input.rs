@@ -96,3 +96,153 @@ fn command_line_errors() {
     let o = common::cosim(&["frobnicate"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// A copy of `src` with each entry passed through `edit` (None drops it).
+fn rewrite_fmu(src: &Path, dst: &Path, edit: impl Fn(&str, Vec<u8>) -> Option<Vec<u8>>) {
+    use std::io::{Read, Write};
+    let mut zin = zip::ZipArchive::new(std::fs::File::open(src).unwrap()).unwrap();
+    let mut zout = zip::ZipWriter::new(std::fs::File::create(dst).unwrap());
+    let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
+    for i in 0..zin.len() {
+        let mut f = zin.by_index(i).unwrap();
+        let name = f.name().unwrap().to_string();
+        if f.is_dir() {
+            zout.add_directory(name, opts).unwrap();
+            continue;
+        }
+        let mut bytes = Vec::new();
+        f.read_to_end(&mut bytes).unwrap();
+        if let Some(b) = edit(&name, bytes) {
+            zout.start_file(name, opts).unwrap();
+            zout.write_all(&b).unwrap();
+        }
+    }
+    zout.finish().unwrap();
+}
+
+#[test]
+fn a_truncated_fmu_binary_is_refused_before_dlopen() {
+    let dir = common::scratch("bad-truncated");
+    let so = "binaries/linux64/RotorAmb.so";
+    rewrite_fmu(&common::fmu(2, "RotorAmb"), &dir.join("RotorAmb.fmu"), |name, mut b| {
+        if name == so {
+            b.truncate(100_000);
+        }
+        Some(b)
+    });
+    // run_file gives -1 when a signal (SIGBUS in dlopen) ended the process.
+    let (rc, err) = run_file(&dir, "name = \"a\"\nduration_s = 0.01\nplant_fmu = \"RotorAmb.fmu\"\n", &[]);
+    assert_eq!(rc, 2, "{err}");
+    let want = format!("RotorAmb.fmu: {so} is truncated: segment ");
+    assert!(err.contains(&want) && err.contains("file has 100000 bytes"), "{err}");
+    assert!(!dir.join("out").join("a.json").exists(), "refused before anything ran");
+}
+
+#[test]
+fn an_fmu_without_model_description_is_refused() {
+    let dir = common::scratch("bad-no-md");
+    rewrite_fmu(&common::fmu(2, "AmbController"), &dir.join("C.fmu"), |name, b| (name != "modelDescription.xml").then_some(b));
+    let (rc, err) = run_file(&dir, "name = \"a\"\ncontroller_fmu = \"C.fmu\"\n", &[]);
+    assert_eq!(rc, 2, "{err}");
+    assert!(err.contains("controller FMU") && err.contains("C.fmu: has no modelDescription.xml"), "{err}");
+}
+
+#[test]
+fn swapped_fmus_are_refused_before_simulating() {
+    let (p, c) = (common::fmu(2, "RotorAmb"), common::fmu(2, "AmbController"));
+    let text = format!("name = \"a\"\nduration_s = 0.01\nplant_fmu = {:?}\ncontroller_fmu = {:?}\n", c.display().to_string(), p.display().to_string());
+    expect("swapped", &text, 2, &["plant_fmu and controller_fmu look swapped", "plant_fmu", "is model AmbController", "is model RotorAmb"]);
+    assert!(!common::root().join("target/cosim-tests/bad-swapped/out/a.json").exists(), "nothing ran");
+}
+
+#[test]
+fn inputs_left_open_are_named() {
+    // Only the sensor half of the loop: the plant's current inputs are fed by nothing.
+    let conns: Vec<String> = ["y1", "y4", "z1", "z4"].iter().map(|a| format!("\"plant.bearing_{a} -> controller.bearing_{a}\"")).collect();
+    let half = format!("name = \"a\"\nduration_s = 0.01\nconnections = [{}]\n", conns.join(", "));
+    expect("open", &common::with_fmus(2, &half), 2, &["4 inputs are neither connected nor set by the scenario: plant.current_y1, plant.current_y4, plant.current_z1, plant.current_z4"]);
+    let none = common::with_fmus(3, "name = \"a\"\nconnections = []\n");
+    expect("open-all", &none, 2, &["8 inputs are neither connected nor set", "controller.bearing_z4"]);
+    // Holding the open inputs at a value is a legitimate open-loop run...
+    let held = format!("{half}format = \"csv\"\nrecord = [\"plant.current_y1\", \"current_y1\"]\n[plant]\ncurrent_y1 = 0.5\ncurrent_y4 = 0.0\ncurrent_z1 = 0.0\ncurrent_z4 = 0.0\n");
+    let dir = common::scratch("bad-held");
+    let (rc, err) = run_file(&dir, &common::with_fmus(2, &held), &[]);
+    assert_eq!(rc, 0, "{err}");
+    let (h, rows) = common::read_csv(&dir.join("out/a.csv"));
+    assert_eq!(h, ["plant.current_y1", "current_y1"]);
+    assert!(rows.iter().all(|r| r[1] == 0.5), "the held input keeps its value");
+    assert!(rows.last().unwrap()[2] != 0.0, "the controller still reacts to the plant");
+    // ...but a connected input cannot also be held.
+    let both = common::with_fmus(2, "name = \"a\"\n[plant]\ncurrent_y1 = 0.5\n");
+    expect("held-connected", &both, 2, &["plant input current_y1 is connected, so [plant] cannot also set it"]);
+}
+
+/// The output-error exit code, which no other test produces.
+#[test]
+fn output_errors_have_their_exit_code() {
+    let dir = common::scratch("bad-out");
+    let f = dir.join("s.toml");
+    std::fs::write(&f, common::with_fmus(2, "name = \"a\"\nduration_s = 0.01\n")).unwrap();
+    let o = common::cosim(&["run", f.to_str().unwrap(), "--out", "/proc/nope"]);
+    assert_eq!(o.status.code(), Some(4), "{}", common::stderr(&o));
+    assert!(common::stderr(&o).contains("--out /proc/nope: "), "{}", common::stderr(&o));
+}
+
+/// `cosim list | head`: a reader that closed its end is not an internal error.
+#[cfg(unix)]
+#[test]
+fn list_into_a_closed_pipe_is_not_an_error() {
+    use std::os::fd::{FromRawFd, OwnedFd};
+    let mut fds = [0; 2];
+    // SAFETY: a fresh pipe; the read end is closed at once, the write end owned by `w`.
+    let w = unsafe {
+        assert_eq!(libc::pipe(fds.as_mut_ptr()), 0);
+        libc::close(fds[0]);
+        OwnedFd::from_raw_fd(fds[1])
+    };
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cosim")).args(["list", "scenarios/paper.toml"]).current_dir(common::root()).stdout(w).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
+    assert!(common::stderr(&o).is_empty(), "{}", common::stderr(&o));
+}
+
+#[test]
+fn ssp_of_a_named_scenario_needs_its_campaign() {
+    let dir = common::scratch("bad-ssp");
+    let ssp = dir.join("s1.ssp");
+    let o = common::cosim(&["ssp", "--out", ssp.to_str().unwrap(), "--scenario", "paper-s1-centre"]);
+    assert_eq!(o.status.code(), Some(2), "{}", common::stderr(&o));
+    assert!(common::stderr(&o).contains("--scenario paper-s1-centre: without --campaign there is only the built-in scenario \"default\"; pass the file that defines paper-s1-centre, e.g. --campaign scenarios/paper.toml"), "{}", common::stderr(&o));
+    let o = common::cosim(&["ssp", "--out", ssp.to_str().unwrap(), "--scenario", "paper-s1-centre", "--campaign", "scenarios/paper.toml"]);
+    assert!(o.status.success() && ssp.is_file(), "{}", common::stderr(&o));
+}
+
+/// A rebuilt FMU keeps its GUID when only its code changed, so resuming
+/// compares the archives' bytes: outputs of another build are redone.
+#[test]
+fn complete_cases_of_another_fmu_build_are_rerun() {
+    let dir = common::scratch("stale-fmu");
+    let src = common::fmu(2, "RotorAmb");
+    let plant = dir.join("P.fmu");
+    rewrite_fmu(&src, &plant, |_, b| Some(b));
+    let text = "name = \"a\"\nduration_s = 0.01\nplant_fmu = \"P.fmu\"\n";
+    let (rc, err) = run_file(&dir, text, &[]);
+    assert_eq!(rc, 0, "{err}");
+    let (rc, err) = run_file(&dir, text, &[]);
+    assert_eq!(rc, 0, "{err}");
+    assert!(err.contains("skip a: complete outputs exist"), "same build: skipped\n{err}");
+    // the same interface (GUID), other bytes: a comment after the root element
+    rewrite_fmu(&src, &plant, |name, mut b| {
+        if name == "modelDescription.xml" {
+            b.extend_from_slice(b"\n<!-- rebuilt -->\n");
+        }
+        Some(b)
+    });
+    let (rc, err) = run_file(&dir, text, &[]);
+    assert_eq!(rc, 0, "{err}");
+    assert!(err.contains("rerun a: its outputs were made with another plant FMU build") && !err.contains("skip a"), "{err}");
+    let side: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out/a.json")).unwrap()).unwrap();
+    let digest = side.pointer("/fmus/plant/archive_fnv1a64").and_then(|v| v.as_str()).unwrap().to_string();
+    assert_eq!(digest.len(), 16, "{side}");
+    let (rc, err) = run_file(&dir, text, &[]);
+    assert!(rc == 0 && err.contains("skip a: complete outputs exist"), "the new build's outputs are kept\n{err}");
+}

@@ -101,3 +101,89 @@ fn the_paper_campaign_is_valid_and_runs() {
     let healthy: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("healthy-seed2.json")).unwrap()).unwrap();
     assert!(healthy["fault"].is_null());
 }
+
+/// A case long enough to be interrupted (600 s simulated, several wall
+/// seconds), writing little: one column, every 100th step.
+#[cfg(unix)]
+fn long_case(dir: &Path) -> std::path::PathBuf {
+    let f = dir.join("long.toml");
+    std::fs::write(&f, common::with_fmus(2, "name = \"long\"\nduration_s = 600.0\nformat = \"csv\"\nrecord = [\"d2_y\"]\ndecimation = 100\n")).unwrap();
+    f
+}
+
+/// Starts `cosim run`, waits until its CSV exists and has grown (the loop
+/// is stepping), then sends `signal`; returns the finished process.
+#[cfg(unix)]
+fn run_and_signal(f: &Path, out: &Path, signal: i32) -> std::process::Output {
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+    let child = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args(["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .current_dir(common::root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let csv = out.join("long.csv");
+    let size = || std::fs::metadata(&csv).map(|m| m.len()).unwrap_or(0);
+    let start = Instant::now();
+    let mut first = 0;
+    loop {
+        assert!(start.elapsed() < Duration::from_secs(60), "{} never grew", csv.display());
+        let n = size();
+        if first == 0 {
+            first = n;
+        } else if n > first {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // SAFETY: a signal to the child we spawned (and have not yet waited for).
+    assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, signal) }, 0);
+    child.wait_with_output().unwrap()
+}
+
+#[cfg(unix)]
+fn status(f: &Path, out: &Path) -> String {
+    let o = common::cosim(&["list", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    String::from_utf8_lossy(&o.stdout).trim().to_string()
+}
+
+#[cfg(unix)]
+fn sidecar(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("long.json")).unwrap()).unwrap()
+}
+
+#[cfg(unix)]
+#[test]
+fn a_run_stopped_by_sigint_is_left_incomplete_and_rerun() {
+    let dir = common::scratch("campaign-sigint");
+    let (f, out) = (long_case(&dir), dir.join("out"));
+    let o = run_and_signal(&f, &out, libc::SIGINT);
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted: case long left incomplete; rerun to redo it") && !err.contains("panicked"), "{err}");
+    let side = sidecar(&out);
+    assert_eq!(side["complete"], false);
+    assert!(side["error"].as_str().unwrap().starts_with("interrupted by SIGINT at t = "), "{side}");
+    assert_eq!(status(&f, &out), "long\t6000000 steps\ttodo");
+    // The rerun (shortened: the same case at 10 ms) redoes it.
+    let o = common::cosim(&["run", f.to_str().unwrap(), "--out", out.to_str().unwrap(), "--duration", "0.01"]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    assert_eq!(done(&common::stderr(&o)), ["long"]);
+    assert_eq!(sidecar(&out)["complete"], true);
+    assert_eq!(common::read_csv(&out.join("long.csv")).1.len(), 2, "t = 0 and t = 10 ms (decimation 100)");
+}
+
+#[cfg(unix)]
+#[test]
+fn a_run_killed_by_sigkill_is_not_taken_as_complete() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = common::scratch("campaign-sigkill");
+    let (f, out) = (long_case(&dir), dir.join("out"));
+    let o = run_and_signal(&f, &out, libc::SIGKILL);
+    assert_eq!(o.status.signal(), Some(libc::SIGKILL));
+    assert_eq!(sidecar(&out)["complete"], false);
+    assert_eq!(status(&f, &out), "long\t6000000 steps\ttodo");
+}

@@ -2,6 +2,7 @@
 //! `modelDescription.xml`, dlopen the platform binary and resolve the FMI
 //! functions. No model code is linked into `cosim`.
 
+pub mod elf;
 pub mod fmi2;
 pub mod fmi3;
 pub mod log;
@@ -89,6 +90,8 @@ pub struct Fmu {
     /// The unzipped archive; removed when the FMU is dropped.
     dir: tempfile::TempDir,
     binary: Binary,
+    /// FNV-1a of the archive's bytes: which build produced a result.
+    pub digest: String,
 }
 
 /// `binaries/<platform>/` for this machine, FMI 2 and FMI 3 spelling.
@@ -121,9 +124,10 @@ impl Fmu {
     /// checks that it is FMI `version` Co-Simulation.
     pub fn open(path: &Path, role: &str, version: u8) -> Result<Fmu> {
         let what = format!("{role} FMU {}", path.display());
-        let file = std::fs::File::open(path).map_err(|e| Error::bad_input(format!("{what}: cannot open ({e}); build the FMUs with `cargo xtask fmu`")))?;
+        let archive = std::fs::read(path).map_err(|e| Error::bad_input(format!("{what}: cannot open ({e}); build the FMUs with `cargo xtask fmu`")))?;
+        let digest = crate::output::sidecar::fnv1a64(&archive);
         let dir = tempfile::Builder::new().prefix("cosim-fmu-").tempdir().map_err(|e| Error::output(format!("cannot create a temporary directory: {e}")))?;
-        let mut zip = zip::ZipArchive::new(file).map_err(|e| Error::bad_input(format!("{what}: not a valid FMU (zip archive): {e}")))?;
+        let mut zip = zip::ZipArchive::new(std::io::Cursor::new(archive)).map_err(|e| Error::bad_input(format!("{what}: not a valid FMU (zip archive): {e}")))?;
         zip.extract(dir.path()).map_err(|e| Error::bad_input(format!("{what}: cannot unpack: {e}")))?;
         let md_path = dir.path().join("modelDescription.xml");
         let xml = std::fs::read(&md_path).map_err(|_| Error::bad_input(format!("{what}: has no modelDescription.xml")))?;
@@ -144,11 +148,16 @@ impl Fmu {
                 .unwrap_or_default();
             return Err(Error::bad_input(format!("{what}: no binary binaries/{plat}/{id}.{ext} for this platform (platforms in the archive: {})", if have.is_empty() { "none".into() } else { have.join(", ") })));
         }
+        // ELF platforms only: a truncated library would SIGBUS inside dlopen.
+        if cfg!(all(unix, not(target_os = "macos"))) {
+            let bytes = std::fs::read(&lib).map_err(|e| Error::bad_input(format!("{what}: cannot read binaries/{plat}/{id}.{ext}: {e}")))?;
+            elf::check(&bytes).map_err(|m| Error::bad_input(format!("{what}: binaries/{plat}/{id}.{ext} {m}")))?;
+        }
         let binary = match version {
             2 => Binary::V2(Box::new(fmi2::Library::load(&lib).map_err(|e| Error::bad_input(format!("{what}: {e}")))?)),
             _ => Binary::V3(Box::new(fmi3::Library::load(&lib).map_err(|e| Error::bad_input(format!("{what}: {e}")))?)),
         };
-        Ok(Fmu { path: path.to_path_buf(), md, dir, binary })
+        Ok(Fmu { path: path.to_path_buf(), md, dir, binary, digest })
     }
 
     pub fn resources_dir(&self) -> PathBuf {

@@ -63,18 +63,23 @@ fn fmu_info(f: &Fmu) -> Value {
         "fmi_version": f.md.fmi_version,
         token_key: f.md.token,
         "generation_tool": f.md.generation_tool,
+        "archive_fnv1a64": f.digest,
     })
+}
+
+/// FNV-1a (64 bit) of `bytes`, as 16 hex digits.
+pub fn fnv1a64(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
 }
 
 /// FNV-1a of the scenario's compact JSON: compared as a string, so a
 /// float that parses back one ulp off cannot make a finished case rerun.
 pub fn fingerprint(case: &Case) -> String {
-    let text = serde_json::to_string(case).unwrap_or_default();
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("{h:016x}")
+    fnv1a64(serde_json::to_string(case).unwrap_or_default().as_bytes())
 }
 
 /// Everything about a case but its progress fields.
@@ -111,9 +116,26 @@ pub fn write(dir: &Path, name: &str, value: &Value) -> Result<()> {
 
 /// Whether `case` already has complete outputs in `dir`: its sidecar says
 /// `complete: true`, describes the same scenario, and the files exist.
+/// Without the FMUs (`cosim list`) that is all; see [`stale_fmus`].
 pub fn is_complete(dir: &Path, case: &Case) -> bool {
-    let Ok(text) = std::fs::read_to_string(path(dir, &case.name)) else { return false };
-    let Ok(v) = serde_json::from_str::<Value>(&text) else { return false };
+    let Some(v) = read(dir, case) else { return false };
     let same = v.get("scenario_fingerprint").and_then(Value::as_str) == Some(fingerprint(case).as_str());
     v.get("complete") == Some(&Value::Bool(true)) && same && output_paths(dir, case).iter().all(|p| p.is_file())
+}
+
+/// For a complete case: the roles whose FMU archive is not the one the
+/// outputs were made with (rebuilt FMUs keep their GUID when only the code
+/// changed, so the GUID cannot tell). Sidecars from before the digest was
+/// recorded count as stale.
+pub fn stale_fmus(dir: &Path, case: &Case, fmus: [&Fmu; 2]) -> Vec<&'static str> {
+    let Some(v) = read(dir, case) else { return Vec::new() };
+    Role::BOTH
+        .into_iter()
+        .filter(|r| v.pointer(&format!("/fmus/{}/archive_fnv1a64", r.name())).and_then(Value::as_str) != Some(fmus[r.index()].digest.as_str()))
+        .map(|r| r.name())
+        .collect()
+}
+
+fn read(dir: &Path, case: &Case) -> Option<Value> {
+    serde_json::from_str(&std::fs::read_to_string(path(dir, &case.name)).ok()?).ok()
 }
