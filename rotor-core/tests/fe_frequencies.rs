@@ -1,5 +1,6 @@
 //! Natural frequencies of uniform beams (20 elements, no discs, spin 0)
-//! against closed-form Euler-Bernoulli and Timoshenko results, and the
+//! against closed-form Euler-Bernoulli and Timoshenko results (pinned-pinned
+//! and free-free), and the
 //! rigid-body modes of a free rotor.
 
 use nalgebra::{DMatrix, SymmetricEigen};
@@ -9,15 +10,19 @@ use rotor_core::spec::{DampingSpec, RotorSpec};
 const N_EL: usize = 20;
 
 fn beam(length: f64, section: Section, material: Material) -> RotorMatrices {
-    let le = length / N_EL as f64;
-    let elements: Vec<ShaftElement> = (0..N_EL)
+    beam_of(N_EL, length, section, material)
+}
+
+fn beam_of(n_el: usize, length: f64, section: Section, material: Material) -> RotorMatrices {
+    let le = length / n_el as f64;
+    let elements: Vec<ShaftElement> = (0..n_el)
         .map(|e| ShaftElement::new(e, e as f64 * le, le, section, material))
         .collect();
     let none = DampingSpec {
         disc_viscous_n_s_m: 0.0,
         stiffness_proportional_s: 0.0,
     };
-    RotorMatrices::assemble(N_EL + 1, &elements, &[], &none)
+    RotorMatrices::assemble(n_el + 1, &elements, &[], &none)
 }
 
 fn sub(a: &DMatrix<f64>, idx: &[usize]) -> DMatrix<f64> {
@@ -134,6 +139,205 @@ fn thick_beam_matches_timoshenko_pinned_pinned() {
         assert!(
             rel(euler, exact) > 0.04,
             "mode {n}: EB {euler} vs Timoshenko {exact}"
+        );
+    }
+}
+
+/// Uniform beam properties for the free-free Timoshenko frequency equation.
+#[derive(Clone, Copy)]
+struct Beam {
+    length: f64,
+    ei: f64,
+    kga: f64,
+    rho_a: f64,
+    rho_i: f64,
+}
+
+impl Beam {
+    fn of(length: f64, s: &Section, m: &Material) -> Beam {
+        Beam {
+            length,
+            ei: m.youngs_modulus_pa * s.second_moment_m4,
+            kga: s.shear_coefficient * m.shear_modulus_pa * s.area_m2,
+            rho_a: m.density_kg_m3 * s.area_m2,
+            rho_i: m.density_kg_m3 * s.second_moment_m4,
+        }
+    }
+
+    /// Second-spectrum cut-off sqrt(kGA / rho I) [rad/s]: below it the
+    /// solution has one hyperbolic and one trigonometric part.
+    fn cutoff(&self) -> f64 {
+        if self.rho_i == 0.0 {
+            f64::INFINITY
+        } else {
+            (self.kga / self.rho_i).sqrt()
+        }
+    }
+
+    /// Frequency determinant of the free-free Timoshenko beam (the classical
+    /// closed form, cf. Huang 1961; derived here). Deflection w, section
+    /// rotation psi, harmonic at omega:
+    ///   kGA (w'' - psi') + rho A omega^2 w = 0,
+    ///   EI psi'' + kGA (w' - psi) + rho I omega^2 psi = 0,
+    /// shear force Q = kGA (w' - psi), bending moment M = EI psi'.
+    /// Eliminating psi: EI w'''' + omega^2 b w'' - c w = 0 with
+    /// b = rho I + EI rho A / kGA, c = rho A omega^2 (1 - rho I omega^2 / kGA),
+    /// so w ~ e^{lambda x}, EI s^2 + omega^2 b s - c = 0, s = lambda^2. Below
+    /// the cut-off c > 0: one root s = alpha^2 > 0, one s = -beta^2 < 0, and
+    ///   w = C1 cosh(alpha x) + C2 sinh(alpha x) + C3 cos(beta x) + C4 sin(beta x).
+    /// With a = rho A omega^2 / kGA the first equation gives psi' = w'' + a w,
+    /// hence term by term:
+    ///   cosh: psi = (alpha^2+a)/alpha sinh, Q = -kGA a/alpha sinh, M = EI (alpha^2+a) cosh
+    ///   sinh: psi = (alpha^2+a)/alpha cosh, Q = -kGA a/alpha cosh, M = EI (alpha^2+a) sinh
+    ///   cos:  psi = (a-beta^2)/beta sin,    Q = -kGA a/beta sin,   M = EI (a-beta^2) cos
+    ///   sin:  psi = -(a-beta^2)/beta cos,   Q = +kGA a/beta cos,   M = EI (a-beta^2) sin
+    /// Free at x = 0 (Q = M = 0): C1 = (a - beta^2) p, C3 = -(alpha^2 + a) p,
+    /// C2 = alpha q, C4 = beta q. Free at x = L, a 2x2 system in (p, q)
+    /// (ch = cosh alpha L, sh = sinh alpha L, cs = cos beta L, sn = sin beta L):
+    ///   Q(L) / (kGA a) = p [-(a-beta^2)/alpha sh + (alpha^2+a)/beta sn] + q [cs - ch],
+    ///   M(L) / EI      = p [(alpha^2+a)(a-beta^2)(ch - cs)] + q [(alpha^2+a) alpha sh + (a-beta^2) beta sn],
+    /// whose determinant must vanish. For kGA -> inf, rho I -> 0 (alpha = beta,
+    /// a = 0) it is 2 alpha^4 (cosh cos - 1), the Euler-Bernoulli equation.
+    fn free_free_determinant(&self, w: f64) -> f64 {
+        let w2 = w * w;
+        let b = self.rho_i + self.ei * self.rho_a / self.kga;
+        let c = self.rho_a * w2 * (1.0 - self.rho_i * w2 / self.kga);
+        assert!(c > 0.0, "omega {w} rad/s is above the cut-off");
+        let disc = (w2 * w2 * b * b + 4.0 * self.ei * c).sqrt();
+        let alpha2 = (-w2 * b + disc) / (2.0 * self.ei);
+        let beta2 = (w2 * b + disc) / (2.0 * self.ei);
+        let (al, be) = (alpha2.sqrt(), beta2.sqrt());
+        let a = self.rho_a * w2 / self.kga;
+        let (ch, sh) = ((al * self.length).cosh(), (al * self.length).sinh());
+        let (cs, sn) = ((be * self.length).cos(), (be * self.length).sin());
+        let q_p = -(a - beta2) / al * sh + (alpha2 + a) / be * sn;
+        let q_q = cs - ch;
+        let m_p = (alpha2 + a) * (a - beta2) * (ch - cs);
+        let m_q = (alpha2 + a) * al * sh + (a - beta2) * be * sn;
+        q_p * m_q - q_q * m_p
+    }
+
+    /// The first `count` elastic free-free frequencies [rad/s] below `w_max`:
+    /// sign changes of the determinant on a fine grid, refined by bisection.
+    fn free_free_frequencies(&self, count: usize, w_max: f64) -> Vec<f64> {
+        let w_max = w_max.min(self.cutoff() * (1.0 - 1e-9));
+        let steps = 20_000;
+        let grid = |k: usize| w_max * k as f64 / steps as f64;
+        let mut roots = Vec::new();
+        let (mut w0, mut d0) = (grid(1), self.free_free_determinant(grid(1)));
+        for k in 2..=steps {
+            let (w1, d1) = (grid(k), self.free_free_determinant(grid(k)));
+            if d0.signum() != d1.signum() {
+                let (mut lo, mut hi) = (w0, w1);
+                while hi - lo > 1e-14 * hi {
+                    let mid = 0.5 * (lo + hi);
+                    if self.free_free_determinant(mid).signum() == d0.signum() {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                roots.push(0.5 * (lo + hi));
+                if roots.len() == count {
+                    break;
+                }
+            }
+            (w0, d0) = (w1, d1);
+        }
+        roots
+    }
+}
+
+#[test]
+fn free_free_reference_reduces_to_euler_bernoulli() {
+    // The reference itself: without shear flexibility and rotary inertia it
+    // must give the roots beta L of cosh cos = 1.
+    let b = Beam {
+        length: 1.0,
+        ei: 1.0,
+        kga: 1e12,
+        rho_a: 1.0,
+        rho_i: 0.0,
+    };
+    let roots = b.free_free_frequencies(4, 300.0);
+    assert_eq!(roots.len(), 4, "{roots:?}");
+    for (w, bl) in roots
+        .iter()
+        .zip([4.730_040_745, 7.853_204_624, 10.995_607_838, 14.137_165_491])
+    {
+        assert!(rel(*w, bl * bl) < 1e-8, "{w} vs {}", bl * bl);
+    }
+}
+
+#[test]
+fn thick_beam_matches_timoshenko_free_free() {
+    // L / d = 5, as for pinned-pinned: shear and rotary inertia lower the
+    // free-free frequencies far below Euler-Bernoulli.
+    let (length, d) = (0.5, 0.1);
+    let section = Section::hollow_circle(d, 0.0, 0.3, None);
+    let mat = steel();
+    let b = Beam::of(length, &section, &mat);
+    let eb = (b.ei / b.rho_a).sqrt() / length.powi(2);
+    let euler = [4.730_040_7, 7.853_204_6, 10.995_607_8, 14.137_165_5].map(|bl: f64| bl * bl * eb);
+    let exact = b.free_free_frequencies(4, 2.0 * euler[3]);
+    assert_eq!(
+        exact.len(),
+        4,
+        "four roots below the cut-off {} rad/s: {exact:?}",
+        b.cutoff()
+    );
+    // Elastic free-free frequencies of the FE beam [rad/s], rigid-body modes checked and skipped.
+    let fe = |n_el: usize| -> Vec<f64> {
+        let mats = beam_of(n_el, length, section, mat);
+        let free: Vec<usize> = (0..=n_el)
+            .flat_map(|n| [dof(n, Dof::Y), dof(n, Dof::Phi)])
+            .collect();
+        let ev = generalized_eigenvalues(&sub(&mats.k, &free), &sub(&mats.m, &free));
+        assert!(
+            ev[0].abs() < 1e-6 * ev[2] && ev[1].abs() < 1e-6 * ev[2],
+            "two rigid-body modes: {:?}",
+            &ev[..3]
+        );
+        ev[2..6].iter().map(|v| v.sqrt()).collect()
+    };
+    let (coarse, fine) = (fe(N_EL), fe(2 * N_EL));
+    for n in 0..4 {
+        let (e20, e40) = (rel(coarse[n], exact[n]), rel(fine[n], exact[n]));
+        eprintln!(
+            "free-free mode {}: Timoshenko {:.2} rad/s, FE {:.2} ({e20:.2e}) with {N_EL} elements, {:.2} ({e40:.2e}) with {}, Euler-Bernoulli {:.2}",
+            n + 1,
+            exact[n],
+            coarse[n],
+            fine[n],
+            2 * N_EL,
+            euler[n]
+        );
+        // The 0.5 % with 20 elements holds for the first three
+        // elastic modes; the fourth needs 40 (0.96 % with 20).
+        let tol = if n < 3 { e20 } else { e40 };
+        assert!(
+            tol < 5e-3,
+            "free-free mode {}: FE {} / {} vs Timoshenko {}",
+            n + 1,
+            coarse[n],
+            fine[n],
+            exact[n]
+        );
+        // The FE converges onto this reference (second order in the element
+        // length), not onto some other limit.
+        assert!(
+            e40 < e20 / 3.0,
+            "mode {}: error {e20:e} with {N_EL}, {e40:e} with {}",
+            n + 1,
+            2 * N_EL
+        );
+        // The test discriminates: Euler-Bernoulli would be far off.
+        assert!(
+            rel(euler[n], exact[n]) > 0.04,
+            "mode {}: EB {} vs Timoshenko {}",
+            n + 1,
+            euler[n],
+            exact[n]
         );
     }
 }

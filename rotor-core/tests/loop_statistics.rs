@@ -1,7 +1,7 @@
 //! Stationary statistics of the closed loop: the Ljapunov oracle checked
 //! against its own discretization and against a long seeded simulation.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use rotor_core::correlation::{correlation_standard_error, output_correlations_discrete, stationary_covariance, stationary_covariance_discrete};
 use rotor_core::discrete::{force_noise_q, noise_covariance, ExactStep};
 use rotor_core::linalg::lyapunov_residual;
@@ -161,4 +161,64 @@ fn plant_state_round_trips_and_restores_bit_identical_noise() {
     lp.k = k;
     let second = run(&mut lp);
     assert_eq!(first, second);
+}
+
+#[test]
+fn sampled_loop_matrix_is_one_noise_free_step_of_the_stepper() {
+    // `sampled_loop_matrices` (the oracle's F) and `SampledLoop::step` (what
+    // the FMUs and the master run) are written separately; without noise and
+    // unbalance, one communication step must be z -> F z for both orderings.
+    use rand::{RngExt, SeedableRng};
+    use rand_distr::StandardNormal;
+    use rotor_core::discrete::{NoiseSpec, Unbalance};
+    use rotor_core::stepper::{ControllerStepper, PlantStepper, SampledLoop};
+    let sys = RotorAmbSystem::default_rotor().unwrap();
+    let quiet = NoiseSpec { force_intensity_n2_s: 0.0, sensor_intensity_m2_s: 0.0 };
+    let plant = sys.plant(Model::Full, 315.0).unwrap();
+    let ctrl = sys.controller();
+    let (np, nc) = (plant.n_states(), ctrl.a.nrows());
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(20240607);
+    for ordering in [Ordering::GaussSeidel, Ordering::Jacobi] {
+        for h in [1e-4, 1e-3] {
+            let (f, _) = sampled_loop_matrices(&plant, &ctrl, &quiet, ordering, h).unwrap();
+            let other = if ordering == Ordering::Jacobi { Ordering::GaussSeidel } else { Ordering::Jacobi };
+            let (f_other, _) = sampled_loop_matrices(&plant, &ctrl, &quiet, other, h).unwrap();
+            let stepper = PlantStepper::new(plant.clone(), [Unbalance::default(); 4], quiet, 7);
+            let mut lp = SampledLoop::new(stepper, ControllerStepper::new(ctrl.clone()), ordering, h);
+            for trial in 0..3 {
+                // Displacements and rotations ~1e-5 (m, rad), their rates ~1e-3,
+                // controller states scaled to give currents ~10 mA.
+                let c_scale = 1e-2 / ctrl.c.amax();
+                let z0 = DVector::from_fn(np + nc, |i, _| {
+                    let e: f64 = rng.sample(StandardNormal);
+                    e * if i < np / 2 { 1e-5 } else if i < np { 1e-3 } else { c_scale }
+                });
+                let mut state = lp.plant.state();
+                state.x = z0.rows(0, np).iter().copied().collect();
+                state.sensor_noise_m = [0.0; 4];
+                lp.plant.set_state(&state).unwrap();
+                lp.controller.set_states(z0.rows(np, nc).as_slice()).unwrap();
+                let mut expected = z0.clone();
+                for step in 1..=3 {
+                    lp.step().unwrap();
+                    // Componentwise bound of a rounded product: |F| |z|.
+                    let bound = f.abs() * expected.abs();
+                    expected = &f * &expected;
+                    let got = DVector::from_iterator(np + nc, lp.plant.state().x.iter().chain(lp.controller.states()).copied());
+                    let worst = (0..np + nc).map(|i| (got[i] - expected[i]).abs() / bound[i].max(f64::MIN_POSITIVE)).fold(0.0, f64::max);
+                    let normwise = (&got - &expected).norm() / expected.norm();
+                    let blocks = [(0, np / 2), (np / 2, np / 2), (np, nc)].map(|(o, n)| (got.rows(o, n) - expected.rows(o, n)).norm() / expected.rows(o, n).norm());
+                    eprintln!("{ordering:?} h = {h:e}, state {trial}, step {step}: componentwise {worst:.1e}, normwise {normwise:.1e}, per block {:.1e} {:.1e} {:.1e}", blocks[0], blocks[1], blocks[2]);
+                    assert!(worst < 1e-12, "{ordering:?} h = {h}, state {trial}, step {step}: componentwise error {worst:e} of |F| |z|");
+                    assert!(blocks.iter().all(|&e| e < 1e-12), "{ordering:?} h = {h}, state {trial}, step {step}: relative error per block {blocks:?}");
+                    if step == 1 {
+                        // The check can fail: the other ordering's matrix is far off.
+                        let wrong = &f_other * &z0;
+                        let e = (got.rows(np, nc) - wrong.rows(np, nc)).norm() / expected.rows(np, nc).norm();
+                        assert!(e > 1e-6, "{ordering:?} h = {h}: {other:?} matrix also fits ({e:e})");
+                    }
+                }
+            }
+        }
+    }
 }

@@ -1,4 +1,10 @@
 //! `diagnose modes`: every mode of the system at one speed.
+//!
+//! Whirl is `none` for a real eigenvalue and for an overdamped one whose
+//! orbit decays by e^10 before it turns one radian (`|Im lambda| <= 0.1
+//! |Re lambda|`, zeta > 0.995; `rotor_core::analysis::modal::NO_WHIRL_TURN_PER_E_FOLD`):
+//! gyroscopic coupling gives the controller's integrator poles tiny
+//! imaginary parts, and a forward/backward label there would mean nothing.
 
 use std::path::PathBuf;
 
@@ -73,6 +79,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         if speed == 0.0 {
             text.push_str("whirl at standstill: y and z decouple (degenerate pairs), so `mixed`/`forward`/`backward` there only reflects the eigenvector chosen in the pair\n");
         }
+        text.push_str("whirl `none`: real or overdamped eigenvalue (|Im(lambda)| <= 0.1 |Re(lambda)|, the orbit decays by e^10 before it turns 1 rad)\n");
         text.push_str("shape: `bending` if at least half of the modal stiffness is shaft strain energy (column `bending [%]`), else rigid cylindrical/conical on the bearings\n");
         emit(out, &text)?;
     }

@@ -165,3 +165,41 @@ fn linear_bearing_model_is_assembled_like_the_amb_system() {
     let rows = mode_rows(&json(&["modes", "--rotor", &undamped, "--bearings", "linear:1e6:0", "--json"]));
     assert!(rows.iter().all(|m| m.zeta.abs() < 1e-6), "undamped rotor on undamped bearings: purely imaginary eigenvalues");
 }
+
+#[test]
+fn overdamped_modes_have_no_whirl_and_oscillating_ones_keep_theirs() {
+    // At 315 rad/s the gyroscopic coupling turns the controller's integrator
+    // poles near -6.6 1/s into pairs with Im(lambda) ~ 7e-3 rad/s (zeta
+    // 1 - 5e-7): an orbit that is gone long before it turns. Their whirl is
+    // `none` by the documented rule |Im| <= 0.1 |Re|; everything that
+    // oscillates keeps forward/backward/mixed.
+    let v = json(&["modes", "--speed", "315", "--json"]);
+    let modes = v["modes"].as_array().unwrap();
+    let mut near_real_pairs = 0;
+    for m in modes {
+        let (re, im) = (m["eigenvalue_re"].as_f64().unwrap(), m["eigenvalue_im"].as_f64().unwrap());
+        let whirl = m["whirl"].as_str().unwrap();
+        if im.abs() <= 0.1 * re.abs() {
+            assert_eq!(whirl, "none", "overdamped: {m}");
+            assert!(m["damping_ratio"].as_f64().unwrap() > 0.995, "{m}");
+            if im > 1e-6 * re.abs() {
+                near_real_pairs += 1;
+            }
+        } else {
+            assert_ne!(whirl, "none", "oscillating: {m}");
+        }
+    }
+    assert!(near_real_pairs >= 1, "the case in question exists: a complex pair with a tiny imaginary part");
+    // The 1.05 Hz integrator modes in particular, both of them.
+    let slow: Vec<_> = modes.iter().filter(|m| m["frequency_hz"].as_f64().unwrap() < 2.0).collect();
+    assert!(slow.len() >= 2 && slow.iter().all(|m| m["whirl"] == "none" && m["kind"] == "controller"), "{slow:?}");
+    // Oscillating controller modes (zeta ~ 0.7 near 150 Hz) still whirl.
+    assert!(
+        modes.iter().any(|m| m["kind"] == "controller" && m["damping_ratio"].as_f64().unwrap() < 0.9 && (m["whirl"] == "forward" || m["whirl"] == "backward")),
+        "oscillating controller modes keep their sense"
+    );
+    // The human table says what `none` means.
+    let r = run(&["modes", "--speed", "315"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(r.stdout.contains("whirl `none`: real or overdamped"), "{}", r.stdout);
+}

@@ -13,7 +13,9 @@ pub enum Whirl {
     /// Nodes whirl in both senses, or the orbit is a line (planar mode at
     /// standstill, where y and z decouple).
     Mixed,
-    /// A real (non-oscillating) eigenvalue.
+    /// No orbit sense: a real eigenvalue, or one that decays (or grows) by
+    /// e^10 before its orbit turns one radian, `|Im lambda| <= 0.1 |Re lambda|`
+    /// (damping ratio above 0.995, see [`NO_WHIRL_TURN_PER_E_FOLD`]).
     None,
 }
 
@@ -35,6 +37,21 @@ pub struct Mode {
     pub rotor_participation: f64,
     pub eigenvalue_re: f64,
     pub eigenvalue_im: f64,
+}
+
+/// Largest orbit turn [rad] per e-folding time `1 / |Re lambda|` of a mode
+/// reported without whirl. Gyroscopic coupling splits the overdamped
+/// controller poles into pairs like `-6.6 +- 0.0067i 1/s` (zeta = 1 - 5e-7):
+/// their eigenvectors do have a sense, but the orbit is gone long before it
+/// turns visibly, so `forward`/`backward` there would be noise to a reader.
+/// Oscillating modes of this system sit far from the limit (rotor modes
+/// turn by 5 rad and more, the 150 Hz controller pairs by 1 rad).
+pub const NO_WHIRL_TURN_PER_E_FOLD: f64 = 0.1;
+
+/// Whether `lambda` has no meaningful whirl: real to rounding, or turning
+/// less than [`NO_WHIRL_TURN_PER_E_FOLD`] per e-folding time.
+fn is_non_oscillating(lambda: Complex<f64>) -> bool {
+    lambda.im.abs() < 1e-9 * lambda.norm().max(1.0) || lambda.im.abs() <= NO_WHIRL_TURN_PER_E_FOLD * lambda.re.abs()
 }
 
 fn to_complex(a: &DMatrix<f64>) -> DMatrix<Complex<f64>> {
@@ -93,7 +110,7 @@ pub fn modes(a: &DMatrix<f64>, n_mech: usize, n_dof: usize) -> Vec<Mode> {
         let part: Vec<f64> = (0..a.nrows()).map(|i| (v[i] * w[i]).norm()).collect();
         let total: f64 = part.iter().sum();
         let rotor_participation = part[..n_mech].iter().sum::<f64>() / total;
-        let whirl = if lambda.im.abs() < 1e-9 * lambda.norm().max(1.0) {
+        let whirl = if is_non_oscillating(*lambda) {
             Whirl::None
         } else {
             whirl_of(&v, n_dof)
