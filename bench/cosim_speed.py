@@ -5,6 +5,7 @@ ecos, which has no other ordering): simulated seconds per wall second.
 
     python3 bench/cosim_speed.py               # cosim 5 s, fmpy 0.5 s, ecos 5 s simulated
     python3 bench/cosim_speed.py --seconds 20  # longer runs (fmpy gets a tenth)
+    python3 bench/cosim_speed.py --rounds 7    # more interleaved rounds (default 5)
 
 Every master exchanges the 8 coupled signals each step and records the four
 bearing displacements every 10th step: cosim to CSV, fmpy into a numpy
@@ -12,12 +13,16 @@ array, ecos through its CSV writer. "loop" rates exclude loading and
 initialising the FMUs (cosim: the sidecar's loop_wall_time_s); cosim's
 "end-to-end" includes unzip, dlopen, initialisation and writing. Needs
 `cargo xtask fmu`; builds cosim in release if needed. Single-threaded.
+The masters are timed in turns within each round (the order rotating), and
+the ratios are per round: on a shared machine, timing one master after the
+other moved the ratio by more than the gap to the target.
 """
 
 import argparse
 import json
 import os
 import pathlib
+import statistics
 import sys
 import tempfile
 import time
@@ -104,20 +109,39 @@ def bench_ecos(tmp, seconds):
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--seconds", type=float, default=5.0, help="simulated seconds for cosim and ecos (fmpy: a tenth)")
+    p.add_argument("--rounds", type=int, default=5, help="interleaved rounds (each times every master once)")
     a = p.parse_args()
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    rows = []
     with tempfile.TemporaryDirectory(prefix="cosim-speed-") as d:
         tmp = pathlib.Path(d)
-        cosim_loop, cosim_e2e = bench_cosim(tmp, a.seconds)
-        fmpy = bench_fmpy(a.seconds / 10)
-        ecos = bench_ecos(tmp, a.seconds)
-    print("master                  simulated s per wall s")
-    print(f"cosim (Rust), loop      {cosim_loop:10.2f}")
-    print(f"cosim (Rust), end-to-end{cosim_e2e:10.2f}")
-    print(f"fmpy Python loop        {fmpy:10.2f}")
-    print(f"ecospy (ecos, Jacobi)   {ecos:10.2f}")
-    print(f"ratio cosim/fmpy  (loop) {cosim_loop / fmpy:8.1f}")
-    print(f"ratio cosim/ecos  (loop) {cosim_loop / ecos:8.1f}")
+        for r in range(a.rounds):
+            # the masters take turns within a round, so a load drift on this
+            # shared machine hits all three alike; the order rotates per round
+            order = ["cosim", "fmpy", "ecos"][r % 3:] + ["cosim", "fmpy", "ecos"][:r % 3]
+            got = {}
+            for m in order:
+                sub = tmp / f"r{r}-{m}"
+                sub.mkdir()
+                if m == "cosim":
+                    got["cosim"], got["e2e"] = bench_cosim(sub, a.seconds)
+                elif m == "fmpy":
+                    got["fmpy"] = bench_fmpy(a.seconds / 10)
+                else:
+                    got["ecos"] = bench_ecos(sub, a.seconds)
+            rows.append(got)
+            print(f"round {r + 1}: cosim {got['cosim']:7.2f}  fmpy {got['fmpy']:6.2f}  ecos {got['ecos']:6.2f}"
+                  f"  -> {got['cosim'] / got['fmpy']:5.1f}x fmpy, {got['cosim'] / got['ecos']:4.1f}x ecos", flush=True)
+    med = lambda xs: statistics.median(xs)  # noqa: E731
+    rf = [g["cosim"] / g["fmpy"] for g in rows]
+    re = [g["cosim"] / g["ecos"] for g in rows]
+    print("master                  simulated s per wall s (median over rounds)")
+    print(f"cosim (Rust), loop      {med([g['cosim'] for g in rows]):10.2f}")
+    print(f"cosim (Rust), end-to-end{med([g['e2e'] for g in rows]):10.2f}")
+    print(f"fmpy Python loop        {med([g['fmpy'] for g in rows]):10.2f}")
+    print(f"ecospy (ecos, Jacobi)   {med([g['ecos'] for g in rows]):10.2f}")
+    print(f"ratio cosim/fmpy  (loop) median {med(rf):5.1f}, min {min(rf):5.1f}, max {max(rf):5.1f}")
+    print(f"ratio cosim/ecos  (loop) median {med(re):5.1f}, min {min(re):5.1f}, max {max(re):5.1f}")
 
 
 if __name__ == "__main__":

@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
 """Diagnosis rates over noise seeds (issue 5), printed as the README's tables.
 
-    python3 bench/diagnosis_study.py                 # 20 seeds x 100 s: ~13 min on 2 cores
+    python3 bench/diagnosis_study.py                 # 20 seeds x 100 s: ~15 min on 2 cores
     python3 bench/diagnosis_study.py --no-run        # re-print bench/data/diagnosis_study.json
     python3 bench/diagnosis_study.py --seeds 5 --duration 60
 
 Runs `cargo run --release -p diagnose --example study` (the model core's
 sampled loop, bit-identical to the FMUs under cosim, straight into the
-features): 5 healthy training runs, then per seed a healthy test run and the
-nine paper faults (xi = 0.7, L_d = 0.02 m), and a severity sweep
+features): 12 healthy training runs (four on each of the paper's three meshes),
+then per seed a healthy test run on each mesh and the nine paper faults (xi = 0.7, L_d = 0.02 m), and a severity sweep
 (xi = 0.99..0.9) at s1 near d1 (a bearing), s2 centre and s3 centre.
 Standard library only.
 """
@@ -42,7 +42,7 @@ def main():
     groups = collections.OrderedDict()
     for r in d["runs"]:
         if r["true_segment"] is None:
-            key = "healthy"
+            key = f"healthy, mesh {r['mesh']}" if "mesh" in r else "healthy"
         else:
             key = f"s{r['true_segment']} {r['true_position']}"
             if r["group"] == "sweep":
@@ -55,8 +55,8 @@ def main():
     for (grp, key), rs in groups.items():
         n = len(rs)
         det = sum(r["detected"] for r in rs)
-        if key == "healthy":
-            print(f"| healthy | {n} | false alarms {det}/{n} | | | | |")
+        if key.startswith("healthy"):
+            print(f"| {key} | {n} | false alarms {det}/{n} | | | | |")
             continue
         seg = [r for r in rs if r["detected"] and r["segment"] == r["true_segment"]]
         pos = sum(r["position"] == r["true_position"] for r in seg)

@@ -73,18 +73,27 @@ fn arg(name: &str, default: f64) -> f64 {
 fn main() {
     let seeds = arg("--seeds", 20.0) as u64;
     let duration = arg("--duration", 100.0);
-    let n_train = arg("--train", 5.0) as u64;
+    let n_train = arg("--train", 12.0) as u64;
     let sweep_seeds = arg("--sweep-seeds", (seeds / 2).max(2) as f64) as u64;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let fspec = FeatureSpec { lags: 100, decimate: 4, skip_s: 1.0, remove_mean: true, estimator: Estimator::Unbiased, planes: Planes::Yz, networks: table3(Planes::Yz) };
     let plan = FeaturePlan::new(&fspec).expect("feature plan");
     let base = RotorSpec::default();
-    let s2 = PaperCase { segment: Segment::S2, position: rotor_core::spec::FaultPosition::Centre };
-    let healthy_spec = s2.apply_healthy(&base);
-    let mut jobs: Vec<Job> = (1..=n_train).map(|k| Job { name: format!("train-{k}"), spec: healthy_spec.clone(), seed: k, truth: None, group: "train" }).collect();
+    // The paper's three meshes (3 elements in the faulted segment): each
+    // fault runs on its segment's, so the healthy runs cover all three, the
+    // training runs in turn (as scenarios/paper.toml does), lest the
+    // detector learn one mesh and flag the others.
+    let meshes: Vec<(Segment, RotorSpec)> = [Segment::S2, Segment::S1, Segment::S3]
+        .into_iter()
+        .map(|segment| (segment, PaperCase { segment, position: rotor_core::spec::FaultPosition::Centre }.apply_healthy(&base)))
+        .collect();
+    let mesh_of = |k: u64| &meshes[((k - 1) / 2 % 3) as usize];
+    let mut jobs: Vec<Job> = (1..=n_train).map(|k| Job { name: format!("train-{k}-mesh-{}", mesh_of(k).0.name()), spec: mesh_of(k).1.clone(), seed: k, truth: None, group: "train" }).collect();
     for k in 0..seeds {
         let seed = 1000 + k;
-        jobs.push(Job { name: format!("healthy-{seed}"), spec: healthy_spec.clone(), seed, truth: None, group: "paper" });
+        for (segment, spec) in &meshes {
+            jobs.push(Job { name: format!("healthy-mesh-{}-{seed}", segment.name()), spec: spec.clone(), seed, truth: None, group: "paper" });
+        }
         for case in PaperCase::all() {
             jobs.push(Job { name: format!("{case}-{seed}"), spec: case.apply(&base), seed, truth: Some((case, PaperCase::XI)), group: "paper" });
         }
@@ -130,6 +139,7 @@ fn main() {
         let loc = v.location.as_ref();
         rows.push(json!({
             "name": j.name, "group": j.group,
+            "mesh": j.spec.shaft.elements_per_segment.clone(),
             "true_segment": j.truth.map(|(c, _)| c.segment.index() + 1),
             "true_position": j.truth.map(|(c, _)| c.position.name()),
             "true_xi": j.truth.map(|(_, xi)| xi),

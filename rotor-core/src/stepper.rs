@@ -10,11 +10,18 @@ use crate::closed_loop::Plant;
 use crate::controller::ControllerStateSpace;
 use crate::discrete::{plant_step, ControllerStep, NoiseSpec, Unbalance};
 use crate::error::{Result, RotorError};
-use kernel::{AxisOutputMatrix, AxisStepMatrix, OutputMatrix, StepMatrix};
+use kernel::{AxisOutputMatrix, PageBuf, AxisStepMatrix, OutputMatrix, StepMatrix};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_distr::StandardNormal;
+
+/// Page offsets [bytes] of the steppers' state vectors ([`PageBuf`]): apart
+/// from each other and from the start of the matrices (offset 0), so the
+/// vector stores and the matrix loads of a step never share a cache set at
+/// the start of a page.
+const Z_OFFSET: usize = 1024;
+const NEXT_X_OFFSET: usize = 2560;
 
 /// Few distinct step sizes are used in practice; keep the last ones.
 const CACHE_LEN: usize = 4;
@@ -124,8 +131,8 @@ pub struct PlantStepper {
     cache: Vec<(u64, PlantStep)>,
     /// `[x; u; o; xi]`: the state and this step's inputs, laid out as the
     /// columns of [`PlantStep::fused`].
-    z: Vec<f64>,
-    next_x: Vec<f64>,
+    z: PageBuf,
+    next_x: PageBuf,
     sensor: OutputMatrix,
     disc: OutputMatrix,
     /// Noise-free sensor displacements of the current state.
@@ -145,8 +152,8 @@ impl PlantStepper {
             unbalance,
             noise,
             cache: Vec::new(),
-            z: vec![0.0; n],
-            next_x: vec![0.0; n],
+            z: PageBuf::zeros(n, Z_OFFSET),
+            next_x: PageBuf::zeros(n, NEXT_X_OFFSET),
             sensor_clean_m: [0.0; 4],
             currents_a: [0.0; 4],
             sensor_noise_m: [0.0; 4],
@@ -179,7 +186,7 @@ impl PlantStepper {
         })?;
         let s = &self.cache[i].1;
         let n = self.next_x.len();
-        self.z.resize(s.fused.ncols(), 0.0);
+        self.z.resize(s.fused.ncols());
         // x <- Phi x + Gamma_i u + Gamma_o o(t) + L xi
         self.z[n..n + 4].copy_from_slice(&self.currents_a);
         let (sin, cos) = (self.plant.speed_rad_s * t).sin_cos(); // discrete::oscillator
@@ -249,8 +256,8 @@ pub struct ControllerStepper {
     ctrl: ControllerStateSpace,
     cache: Vec<(u64, CtrlStep)>,
     /// `[x; y]`, as the columns of [`CtrlStep::fused`].
-    z: Vec<f64>,
-    next_x: Vec<f64>,
+    z: PageBuf,
+    next_x: PageBuf,
     output: AxisOutputMatrix,
     currents_a: [f64; 4],
 }
@@ -258,7 +265,7 @@ pub struct ControllerStepper {
 impl ControllerStepper {
     pub fn new(ctrl: ControllerStateSpace) -> ControllerStepper {
         let n = ctrl.a.nrows();
-        ControllerStepper { output: AxisOutputMatrix::new(&ctrl.c), ctrl, cache: Vec::new(), z: vec![0.0; n + 4], next_x: vec![0.0; n], currents_a: [0.0; 4] }
+        ControllerStepper { output: AxisOutputMatrix::new(&ctrl.c), ctrl, cache: Vec::new(), z: PageBuf::zeros(n + 4, Z_OFFSET), next_x: PageBuf::zeros(n, NEXT_X_OFFSET), currents_a: [0.0; 4] }
     }
 
     fn n(&self) -> usize {

@@ -26,8 +26,8 @@ pub fn run_demo(root: &Path, target: &Path, build_fmus: impl Fn() -> Result<(), 
     run(Command::new(&cosim).current_dir(root).arg("run").arg("scenarios/paper.toml").arg("--out").arg(&runs).args(["--duration", "60"]))?;
     run(Command::new(&diagnose).arg("report").arg(&runs).arg("--train-on-healthy").arg("--plots").arg(out.join("msd")))?;
     // Past the paper: Eq. (23)-(26) by least squares, stiffness loss per segment.
-    let healthy: Vec<_> = (1..=5).map(|k| runs.join(format!("healthy-seed{k}.csv"))).collect();
-    let mut tests: Vec<_> = ["healthy-test"].iter().map(|n| runs.join(format!("{n}.csv"))).collect();
+    let healthy: Vec<_> = (1..=6).map(|k| runs.join(format!("healthy-seed{k}.csv"))).collect();
+    let mut tests: Vec<_> = ["healthy-test", "healthy-test-mesh-s1", "healthy-test-mesh-s3"].iter().map(|n| runs.join(format!("{n}.csv"))).collect();
     for seg in ["s1", "s2", "s3"] {
         for pos in ["near-left", "centre", "near-right"] {
             tests.push(runs.join(format!("paper-{seg}-{pos}.csv")));

@@ -1,12 +1,22 @@
 //! `diagnose export`: the closed-loop matrices and the stationary
 //! covariance, for checks in other tools (numpy/scipy, MATLAB, ...).
+//!
+//! With `--sampled-step H` it also exports the exact stationary statistics
+//! of the sampled-data loop that an FMI master runs at communication step
+//! `H`. The co-simulation master reproduces that loop bit for bit (zero-order
+//! hold of the currents, exact plant step, discretized controller), so its
+//! recorded statistics must match this prediction, not the continuous `P`:
+//! the difference between the two is the discretization error of the
+//! co-simulation (+200 % at H = 1e-3 s), which a statistical check against
+//! `P` cannot tell apart from a wrong master.
 
 use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
 use nalgebra::DMatrix;
 use rotor_core::controller::AXES;
-use rotor_core::correlation::stationary_covariance;
+use rotor_core::correlation::{output_correlations_discrete, stationary_covariance, stationary_covariance_discrete};
+use rotor_core::stepper::{sampled_loop_matrices, Ordering};
 use serde_json::json;
 
 use crate::common::{emit, emit_json, parse_speed, ModelArg, RotorArgs};
@@ -37,6 +47,57 @@ pub struct Args {
     /// Spin speed [rad/s]. Default: `operation.speed_rad_s` of the rotor file.
     #[arg(long, value_name = "RAD_S", value_parser = parse_speed, allow_hyphen_values = true)]
     pub speed: Option<f64>,
+    /// Also export the sampled-data loop's exact stationary prediction for
+    /// this communication step [s] (what `cosim` at `step_s = H` must
+    /// reproduce): F_sampled, Q_sampled, P_sampled, C_signals, R_sampled.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_step, allow_hyphen_values = true)]
+    pub sampled_step: Option<f64>,
+    /// Exchange order of the sampled loop, as cosim's `ordering`.
+    /// [default: gauss-seidel]
+    #[arg(long, value_enum, requires = "sampled_step")]
+    pub ordering: Option<OrderingArg>,
+    /// Number of lags of R_sampled beyond lag 0 (the Bartlett standard
+    /// error of a sample variance needs them out to the correlation time).
+    /// [default: 0]
+    #[arg(long, value_name = "N", requires = "sampled_step")]
+    pub lags: Option<usize>,
+    /// Spacing of R_sampled's lags in communication steps: cosim's
+    /// `decimation`, so the lags are those of the recorded samples. [default: 1]
+    #[arg(long, value_name = "STEPS", requires = "sampled_step")]
+    pub lag_stride: Option<usize>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OrderingArg {
+    /// Plant steps first, the controller then sees the new displacements.
+    GaussSeidel,
+    /// Both step with the values of the start of the step.
+    Jacobi,
+}
+
+impl OrderingArg {
+    fn ordering(self) -> Ordering {
+        match self {
+            OrderingArg::GaussSeidel => Ordering::GaussSeidel,
+            OrderingArg::Jacobi => Ordering::Jacobi,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            OrderingArg::GaussSeidel => "gauss-seidel",
+            OrderingArg::Jacobi => "jacobi",
+        }
+    }
+}
+
+/// A communication step [s]: finite and > 0.
+fn parse_step(s: &str) -> std::result::Result<f64, String> {
+    let x: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if !x.is_finite() || x <= 0.0 {
+        return Err(format!("{x} s must be finite and > 0"));
+    }
+    Ok(x)
 }
 
 fn write_matrix(dir: &Path, name: &str, m: &DMatrix<f64>, format: Format) -> Result<String> {
@@ -70,6 +131,9 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let p = stationary_covariance(&cl.a, &q)?;
     let residual = (&cl.a * &p + &p * cl.a.transpose() + &q).norm() / q.norm();
     let a_unb = cl.with_unbalance_states();
+    // Before anything is written: a step the sampled loop is unstable at
+    // leaves no half-filled output directory.
+    let sampled = args.sampled_step.map(|h| sampled_statistics(args, &sys, &cl, h)).transpose()?;
 
     std::fs::create_dir_all(&args.out).map_err(|e| Error::io(&args.out, e))?;
     let c_sensor = cl.c_sensor();
@@ -88,6 +152,16 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         let file = write_matrix(&args.out, name, m, args.format)?;
         files.insert(name.into(), json!({ "file": file, "shape": [m.nrows(), m.ncols()], "description": what }));
     }
+    let sampled = match sampled {
+        Some((mats, meta)) => {
+            for (name, mat, what) in mats {
+                let file = write_matrix(&args.out, name, &mat, args.format)?;
+                files.insert(name.into(), json!({ "file": file, "shape": [mat.nrows(), mat.ncols()], "description": what }));
+            }
+            Some(meta)
+        }
+        None => None,
+    };
 
     // State layout.
     let mech = sys.mechanical(args.model.model())?;
@@ -146,12 +220,20 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         "spectral_abscissa_1_s": cl.spectral_abscissa(),
         "lyapunov_relative_residual": residual,
     });
+    let mut meta = meta;
+    if let Some(s) = &sampled {
+        meta["sampled_loop"] = s.clone();
+    }
     let meta_path = args.out.join("metadata.json");
     let text = serde_json::to_string_pretty(&meta).map_err(|e| Error::io(&meta_path, std::io::Error::other(e)))?;
     std::fs::write(&meta_path, text).map_err(|e| Error::io(&meta_path, e))?;
 
     if args.common.json {
-        emit_json(out, &json!({ "out": args.out.display().to_string(), "files": meta["files"], "metadata": "metadata.json", "lyapunov_relative_residual": residual }))?;
+        let mut summary = json!({ "out": args.out.display().to_string(), "files": meta["files"], "metadata": "metadata.json", "lyapunov_relative_residual": residual });
+        if let Some(s) = &sampled {
+            summary["sampled_loop"] = s.clone();
+        }
+        emit_json(out, &summary)?;
     } else {
         let mut s = format!("Exported the {} model of {} at {speed} rad/s to {}:\n", args.model.name(), args.common.label(), args.out.display());
         for (name, v) in meta["files"].as_object().into_iter().flatten() {
@@ -159,7 +241,104 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             s.push_str(&format!("  {:<18} {:<24} {} x {}\n", name, v["file"].as_str().unwrap_or(""), shape[0], shape[1]));
         }
         s.push_str(&format!("  {:<18} {:<24} state layout, units\nLyapunov relative residual ||A P + P A^T + B W B^T||_F / ||B W B^T||_F = {residual:.3e}\n", "metadata", "metadata.json"));
+        if let Some(v) = &sampled {
+            s.push_str(&format!(
+                "Sampled loop at H = {} s ({}): discrete Ljapunov relative residual {:.3e}, spectral radius of F {:.9}\n",
+                v["step_s"], v["ordering"].as_str().unwrap_or(""), v["discrete_lyapunov_relative_residual"].as_f64().unwrap_or(f64::NAN), v["spectral_radius"].as_f64().unwrap_or(f64::NAN)
+            ));
+        }
         emit(out, &s)?;
     }
     Ok(())
+}
+
+/// Named matrices with their descriptions, and the `sampled_loop` metadata.
+type Sampled = (Vec<(&'static str, DMatrix<f64>, String)>, serde_json::Value);
+
+/// The sampled loop's stationary statistics at communication step `h` [s].
+fn sampled_statistics(args: &Args, sys: &rotor_core::RotorAmbSystem, cl: &rotor_core::closed_loop::ClosedLoop, h: f64) -> Result<Sampled> {
+    let ordering = args.ordering.unwrap_or(OrderingArg::GaussSeidel);
+    let lags = args.lags.unwrap_or(0);
+    let stride = args.lag_stride.unwrap_or(1);
+    if stride == 0 {
+        return Err(Error::arg("--lag-stride", stride, "the lag spacing must be at least 1 communication step"));
+    }
+    let noise = sys.noise();
+    let step_err = |e: rotor_core::RotorError| Error::arg("--sampled-step", h, format!("the sampled loop has no stationary statistics at this step: {e}"));
+    // Same state layout as A and P ([x_m; x_c]), sampled after each full
+    // communication step, so C_sensor and C_disc apply to P_sampled.
+    let (f, qd) = sampled_loop_matrices(&cl.plant, &cl.controller, &noise, ordering.ordering(), h).map_err(step_err)?;
+    let pd = stationary_covariance_discrete(&f, &qd).map_err(step_err)?;
+    let pd = (&pd + pd.transpose()) * 0.5;
+    let rho = f.complex_eigenvalues().iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let residual = (&f * &pd * f.transpose() + &qd - &pd).norm() / qd.norm();
+
+    // The FMU's real outputs (fmu-rotor): disc signals, then the bearing
+    // sensors. With sensor noise the bearing outputs add a white term that
+    // is correlated with the controller state, which z does not carry, so
+    // they are left out rather than predicted wrongly.
+    let mut c_rows: Vec<DMatrix<f64>> = Vec::new();
+    let mut names = Vec::new();
+    let mut units = Vec::new();
+    let c_disc = cl.c_disc();
+    for (k, (sig, unit)) in [("y", "m"), ("z", "m"), ("vy", "m/s"), ("vz", "m/s")].iter().enumerate() {
+        for d in 0..4 {
+            c_rows.push(c_disc.rows(4 * k + d, 1).into_owned());
+            names.push(format!("d{}_{sig}", d + 1));
+            units.push(*unit);
+        }
+    }
+    let sensors_included = noise.sensor_intensity_m2_s == 0.0;
+    if sensors_included {
+        let c_sensor = cl.c_sensor();
+        for (i, axis) in AXES.iter().enumerate() {
+            c_rows.push(c_sensor.rows(i, 1).into_owned());
+            names.push(format!("bearing_{axis}"));
+            units.push("m");
+        }
+    }
+    let m = c_rows.len();
+    let c = DMatrix::from_fn(m, f.ncols(), |i, j| c_rows[i][(0, j)]);
+    // Lags of the recorded (decimated) samples: powers of F^stride.
+    let mut f_stride = DMatrix::identity(f.nrows(), f.ncols());
+    let (mut base, mut e) = (f.clone(), stride);
+    while e > 0 {
+        if e & 1 == 1 {
+            f_stride = &f_stride * &base;
+        }
+        base = &base * &base;
+        e >>= 1;
+    }
+    let r = output_correlations_discrete(&pd, &f_stride, &c, lags);
+    let mut stacked = DMatrix::zeros(m * (lags + 1), m);
+    for (k, rk) in r.iter().enumerate() {
+        stacked.view_mut((m * k, 0), (m, m)).copy_from(rk);
+    }
+    let meta = json!({
+        "step_s": h,
+        "ordering": ordering.name(),
+        "lags": lags,
+        "lag_stride_steps": stride,
+        "lag_spacing_s": stride as f64 * h,
+        "signals": names,
+        "signal_units": units,
+        "bearing_sensors_included": sensors_included,
+        "sensor_noise_m2_s": noise.sensor_intensity_m2_s,
+        "spectral_radius": rho,
+        "discrete_lyapunov_relative_residual": residual,
+        "equations": {
+            "dynamics": "z_(k+1) = F z_k + e_k, E[e_k e_j^T] = Q delta_kj (rotor_core::stepper::sampled_loop_matrices)",
+            "covariance": "F P F^T + Q = P",
+            "correlation": "R(k) = C P (F^T)^(k stride) C^T",
+            "signals": "s = C_signals z",
+        },
+    });
+    let matrices = vec![
+        ("F_sampled", f, format!("sampled loop z_(k+1) = F z_k + e_k at H = {h} s, z = [x_m; x_c] (the layout of A) after each communication step, {} ordering", ordering.name())),
+        ("Q_sampled", qd, "E[e_k e_k^T]: plant force noise over one step, and sensor noise through the controller".into()),
+        ("P_sampled", pd, "stationary covariance of the sampled loop: F P F^T + Q = P (rotor_core::correlation::stationary_covariance_discrete)".into()),
+        ("C_signals", c, "z -> the recorded FMU outputs listed in sampled_loop.signals (metadata.json)".into()),
+        ("R_sampled", stacked, format!("R(k) = E[s_j s_(j+k)^T] = C P (F^T)^(k {stride}) C^T for k = 0..{lags}, stacked: rows m k .. m (k+1) (numpy: R.reshape({}, {m}, {m}))", lags + 1)),
+    ];
+    Ok((matrices, meta))
 }

@@ -16,6 +16,102 @@
 
 use nalgebra::DMatrix;
 
+/// An f64 buffer at a fixed offset into its own page-aligned allocation.
+///
+/// Why: the plant's fused matrix (48 x 88, 34 KB) does not fit beside the
+/// rest in the 32 KB L1 of the machine this was measured on, so which cache
+/// sets its lines and the state vectors share decides how much of the
+/// product waits on L2. With plain heap vectors that depended on the host
+/// process's heap layout: the same FMU bytes ran the closed loop at 57 to
+/// 70 simulated s per wall s depending only on the length of the FMU's path
+/// string the master had allocated before. Page-aligned with fixed offsets,
+/// the layout is the same in every host.
+pub(crate) struct PageBuf {
+    base: std::ptr::NonNull<u8>,
+    layout: std::alloc::Layout,
+    /// Offset of element 0 from `base` [bytes], a multiple of 64.
+    offset: usize,
+    len: usize,
+}
+
+const PAGE: usize = 4096;
+
+impl PageBuf {
+    /// `len` zeros starting `offset` bytes into a fresh page.
+    pub(crate) fn zeros(len: usize, offset: usize) -> PageBuf {
+        assert!(offset.is_multiple_of(64), "PageBuf: offset must keep cache-line alignment");
+        let bytes = (offset + 8 * len).max(8);
+        let layout = std::alloc::Layout::from_size_align(bytes, PAGE).expect("PageBuf: layout");
+        // SAFETY: `layout` has a non-zero size.
+        let raw = unsafe { std::alloc::alloc_zeroed(layout) };
+        let Some(base) = std::ptr::NonNull::new(raw) else { std::alloc::handle_alloc_error(layout) };
+        PageBuf { base, layout, offset, len }
+    }
+
+    pub(crate) fn from_slice(v: &[f64], offset: usize) -> PageBuf {
+        let mut b = PageBuf::zeros(v.len(), offset);
+        b.copy_from_slice(v);
+        b
+    }
+
+    /// As `Vec::resize(len, 0.0)` (reallocates when growing).
+    pub(crate) fn resize(&mut self, len: usize) {
+        if len <= self.len {
+            self.len = len;
+        } else {
+            let mut b = PageBuf::zeros(len, self.offset);
+            b[..self.len].copy_from_slice(self);
+            *self = b;
+        }
+    }
+}
+
+impl Drop for PageBuf {
+    fn drop(&mut self) {
+        // SAFETY: allocated in `zeros` with exactly this layout.
+        unsafe { std::alloc::dealloc(self.base.as_ptr(), self.layout) }
+    }
+}
+
+impl Clone for PageBuf {
+    fn clone(&self) -> PageBuf {
+        PageBuf::from_slice(self, self.offset)
+    }
+}
+
+impl std::fmt::Debug for PageBuf {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.iter()).finish()
+    }
+}
+
+impl PartialEq for PageBuf {
+    fn eq(&self, other: &PageBuf) -> bool {
+        **self == **other
+    }
+}
+
+// SAFETY: a uniquely owned heap buffer of f64, like `Vec<f64>`.
+unsafe impl Send for PageBuf {}
+// SAFETY: shared access only reads, like `Vec<f64>`.
+unsafe impl Sync for PageBuf {}
+
+impl std::ops::Deref for PageBuf {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        // SAFETY: `offset + 8 len` bytes were allocated (zeroed, so
+        // initialised); `offset` is a multiple of 64, so f64-aligned.
+        unsafe { std::slice::from_raw_parts(self.base.as_ptr().add(self.offset).cast::<f64>(), self.len) }
+    }
+}
+
+impl std::ops::DerefMut for PageBuf {
+    fn deref_mut(&mut self) -> &mut [f64] {
+        // SAFETY: as in `deref`, borrowed mutably through `self`.
+        unsafe { std::slice::from_raw_parts_mut(self.base.as_ptr().add(self.offset).cast::<f64>(), self.len) }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq)]
 struct RowBlock<const BLOCK: usize> {
     row0: usize,
@@ -23,8 +119,8 @@ struct RowBlock<const BLOCK: usize> {
     len: usize,
     /// Columns with a non-zero entry in these rows, ascending.
     cols: Vec<usize>,
-    /// Their entries, zero-padded to `BLOCK`.
-    data: Vec<[f64; BLOCK]>,
+    /// Where their entries start in [`BlockedMatrix::data`].
+    start: usize,
 }
 
 /// `BLOCK` rows are summed at once. Each column adds a dependent multiply
@@ -37,6 +133,9 @@ pub(crate) struct BlockedMatrix<const BLOCK: usize> {
     nrows: usize,
     ncols: usize,
     blocks: Vec<RowBlock<BLOCK>>,
+    /// Every block's columns, each zero-padded to [`Self::STRIDE`] entries
+    /// (a whole number of 32-byte AVX loads), from a page boundary.
+    data: PageBuf,
 }
 
 /// The step matrices (24 rows and more).
@@ -51,18 +150,24 @@ pub(crate) type AxisStepMatrix = BlockedMatrix<6>;
 pub(crate) type AxisOutputMatrix = BlockedMatrix<1>;
 
 impl<const BLOCK: usize> BlockedMatrix<BLOCK> {
+    const STRIDE: usize = BLOCK.div_ceil(4) * 4;
+
     pub(crate) fn new(m: &DMatrix<f64>) -> Self {
         let (nrows, ncols) = m.shape();
+        let mut flat = Vec::new();
         let blocks = (0..nrows)
             .step_by(BLOCK)
             .map(|row0| {
                 let len = BLOCK.min(nrows - row0);
                 let cols: Vec<usize> = (0..ncols).filter(|&j| (row0..row0 + len).any(|i| m[(i, j)] != 0.0)).collect();
-                let data = cols.iter().map(|&j| std::array::from_fn(|i| if i < len { m[(row0 + i, j)] } else { 0.0 })).collect();
-                RowBlock { row0, len, cols, data }
+                let start = flat.len();
+                for &j in &cols {
+                    flat.extend((0..Self::STRIDE).map(|i| if i < len { m[(row0 + i, j)] } else { 0.0 }));
+                }
+                RowBlock { row0, len, cols, start }
             })
             .collect();
-        BlockedMatrix { nrows, ncols, blocks }
+        BlockedMatrix { nrows, ncols, blocks, data: PageBuf::from_slice(&flat, 0) }
     }
 
     pub(crate) fn ncols(&self) -> usize {
@@ -93,7 +198,8 @@ impl<const BLOCK: usize> BlockedMatrix<BLOCK> {
     fn mul_portable(&self, z: &[f64], y: &mut [f64]) {
         for b in &self.blocks {
             let mut acc = [0.0f64; BLOCK];
-            for (col, &j) in b.data.iter().zip(&b.cols) {
+            let data = &self.data[b.start..b.start + b.cols.len() * Self::STRIDE];
+            for (col, &j) in data.chunks_exact(Self::STRIDE).zip(&b.cols) {
                 let zj = z[j];
                 for i in 0..BLOCK {
                     acc[i] += col[i] * zj;
