@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Diagnosis rates over noise seeds (issue 5), printed as the README's tables.
 
-    python3 bench/diagnosis_study.py                 # 20 seeds x 100 s: ~15 min on 2 cores
+    python3 bench/diagnosis_study.py                 # 20 seeds x 100 s: ~5 min on 2 cores
     python3 bench/diagnosis_study.py --no-run        # re-print bench/data/diagnosis_study.json
     python3 bench/diagnosis_study.py --seeds 5 --duration 60
 

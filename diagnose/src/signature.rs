@@ -161,7 +161,6 @@ fn feature_covariance(a: &DMatrix<f64>, p: &DMatrix<f64>, c: &DMatrix<f64>, spec
             }
         }
     }
-    let at = |x: usize, y: usize, m: isize| seq[x * ns + y][(m + mt) as usize];
     let pairs: Vec<Vec<(usize, usize)>> = ts.iter().map(|(t, _, _)| t.pairs.iter().map(|(a, b)| (idx(a), idx(b))).collect()).collect();
     let nf = ts.len() * l;
     let mut cov = DMatrix::zeros(nf, nf);
@@ -172,8 +171,11 @@ fn feature_covariance(a: &DMatrix<f64>, p: &DMatrix<f64>, c: &DMatrix<f64>, spec
             for &(pa, pb) in &pairs[t1] {
                 for &(pc, pd) in &pairs[t2] {
                     // c1[j + l - 1] at lag difference j D, c2[i] at lag sum i D.
-                    let c1: Vec<f64> = (-(nl - 1)..nl).map(|j| (-mh..=mh).map(|m| at(pa, pc, m) * at(pb, pd, m + j * dd)).sum()).collect();
-                    let c2: Vec<f64> = (0..2 * nl - 1).map(|i| (-mh..=mh).map(|m| at(pa, pd, m + i * dd) * at(pb, pc, m)).sum()).collect();
+                    // sum over m = -mh..=mh of R_x(m) R_y(m + shift): a dot
+                    // product of two windows of the sequences
+                    let win = |x: usize, y: usize, shift: isize| &seq[x * ns + y][(mt - mh + shift) as usize..=(mt + mh + shift) as usize];
+                    let c1: Vec<f64> = (-(nl - 1)..nl).map(|j| dot(win(pa, pc, 0), win(pb, pd, j * dd))).collect();
+                    let c2: Vec<f64> = (0..2 * nl - 1).map(|i| dot(win(pa, pd, i * dd), win(pb, pc, 0))).collect();
                     for k1 in 0..l {
                         for k2 in 0..l {
                             block[(k1, k2)] += c1[k2 + l - 1 - k1] + c2[k1 + k2];
@@ -189,6 +191,20 @@ fn feature_covariance(a: &DMatrix<f64>, p: &DMatrix<f64>, c: &DMatrix<f64>, spec
         }
     }
     cov
+}
+
+/// `x . y` in four interleaved partial sums: the Bartlett sums are most of
+/// a bank's build, and one running sum cannot be vectorised.
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let tail: f64 = xc.remainder().iter().zip(yc.remainder()).map(|(a, b)| a * b).sum();
+    for (a, b) in xc.zip(yc) {
+        for k in 0..4 {
+            acc[k] += a[k] * b[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// One candidate fault and the change of the features it causes.
@@ -239,8 +255,8 @@ impl Bank {
             for i in 0..m.nrows() {
                 m[(i, i)] += ridge * scale;
             }
-            if let Some(c) = m.cholesky() {
-                break c;
+            if let Some(l) = rotor_core::linalg::cholesky_lower(&m) {
+                break nalgebra::Cholesky::pack_dirty(l);
             }
             ridge *= 10.0;
             if ridge > 1.0 {

@@ -65,7 +65,8 @@ def run_libcosim(version, n, h, plant_params=None, ctrl_params=None, ssp=None):
     else:
         ex = CosimExecution.from_ssp_file(str(ssp), step_size=h_ns)
         idx = {s.name.decode(): s.index for s in ex.slave_infos()}
-        p, c = idx["plant"], idx["ctrl"]
+        # ssp_fixture names the controller "ctrl", `cosim ssp` "controller".
+        p, c = idx["plant"], idx["ctrl"] if "ctrl" in idx else idx["controller"]
     pv = {v.name.decode(): v for v in ex.slave_variables(p)}
     cv = {v.name.decode(): v for v in ex.slave_variables(c)}
     if ssp is None:
@@ -90,6 +91,12 @@ def run_libcosim(version, n, h, plant_params=None, ctrl_params=None, ssp=None):
         for s, v in zip(M.CURRENTS, obs.last_real_values(c, cvr)):
             out[s][k] = v
     out["t"] = np.array([ex.status().current_time * 1e-9])
+    if ssp is not None:
+        # The SSP sets the parameters; `plant_params` only names the ones to
+        # read back (`param:NAME`), so a caller can see that libcosim applied them.
+        for name, value in (plant_params or {}).items():
+            read = obs.last_integer_values if isinstance(value, int) else obs.last_real_values
+            out[f"param:{name}"] = np.array(read(p, [pv[name].reference]))
     return out
 
 

@@ -13,6 +13,7 @@
 //! balance first with an exact diagonal power-of-two similarity.
 
 pub mod balance;
+mod cholesky;
 mod dense;
 mod expm;
 mod hessenberg;
@@ -26,6 +27,7 @@ mod sylvester;
 pub mod testsys;
 mod vanloan;
 
+pub use cholesky::cholesky_lower;
 pub use expm::expm;
 pub use lagged::{lagged_covariance, lagged_covariances};
 pub use lyapunov::{

@@ -1,0 +1,134 @@
+//! Blocked Cholesky factorisation.
+//!
+//! Why not nalgebra's `cholesky()`: it is left-looking with one `axpy` per
+//! pair of columns, memory-bound at a few GFLOP/s; the model-based
+//! diagnosis factors the 2200 x 2200 covariance of its correlation features
+//! on every call, and that alone took 2 s. Right-looking in 64-column
+//! panels, nearly all flops are the trailing update, which goes through the
+//! shared product kernel on the lower triangle only.
+
+use nalgebra::{DMatrix, Dyn};
+
+use super::product::{gemm, StridedView};
+
+/// Panel width: a 64-column panel of a few thousand rows stays in L2.
+const NB: usize = 64;
+
+/// The lower factor `L` of `A = L L^T`, reading only the lower triangle of
+/// `A` (its upper triangle is assumed to mirror it), with zeros above the
+/// diagonal; `None` if `A` is not positive definite in floating point (a
+/// pivot not above zero, or not finite).
+pub fn cholesky_lower(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    assert!(a.is_square(), "cholesky_lower: matrix must be square");
+    let n = a.nrows();
+    let mut l = a.clone();
+    let mut k = 0;
+    while k < n {
+        let kb = NB.min(n - k);
+        let ke = k + kb;
+        // The panel's columns, left-looking inside the panel: column j gets
+        // the updates of columns k..j (those of columns before k came with
+        // the trailing updates), then is scaled by its pivot.
+        for j in k..ke {
+            for p in k..j {
+                let f = l[(j, p)];
+                if f != 0.0 {
+                    let (dst, src) = columns_pair(&mut l, j, p);
+                    for (d, s) in dst[j..].iter_mut().zip(&src[j..]) {
+                        *d -= s * f;
+                    }
+                }
+            }
+            let d = l[(j, j)];
+            if !(d > 0.0 && d.is_finite()) {
+                return None;
+            }
+            let s = d.sqrt();
+            let col = &mut l.as_mut_slice()[j * n..(j + 1) * n];
+            col[j] = s;
+            for v in &mut col[j + 1..] {
+                *v /= s;
+            }
+        }
+        if ke < n {
+            // A22 -= L21 L21^T, lower triangle, one block column at a time;
+            // L21 is copied out because it shares storage with A22.
+            let m = n - ke;
+            let mut panel = vec![0.0; m * kb];
+            for (c, dst) in panel.chunks_exact_mut(m).enumerate() {
+                dst.copy_from_slice(&l.as_slice()[(k + c) * n + ke..(k + c + 1) * n]);
+            }
+            let mut jb = ke;
+            while jb < n {
+                let w = NB.min(n - jb);
+                let off = jb - ke;
+                // rows jb..n of L21, and rows jb..jb+w of it transposed
+                let lhs = StridedView::from_slice_with_strides_generic(&panel[off..], Dyn(n - jb), Dyn(kb), Dyn(1), Dyn(m));
+                let rhs = StridedView::from_slice_with_strides_generic(&panel[off..], Dyn(kb), Dyn(w), Dyn(m), Dyn(1));
+                let mut c = l.view_mut((jb, jb), (n - jb, w));
+                gemm(&mut c, -1.0, &lhs, &rhs, 1.0);
+                jb += w;
+            }
+        }
+        k = ke;
+    }
+    l.fill_upper_triangle(0.0, 1);
+    Some(l)
+}
+
+/// Column `j` mutably and column `p < j` shared, of a column-major matrix.
+fn columns_pair(l: &mut DMatrix<f64>, j: usize, p: usize) -> (&mut [f64], &[f64]) {
+    let n = l.nrows();
+    let (lo, hi) = l.as_mut_slice().split_at_mut(j * n);
+    (&mut hi[..n], &lo[p * n..(p + 1) * n])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spd(n: usize, seed: u64) -> DMatrix<f64> {
+        let mut x = seed;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let g = DMatrix::from_fn(n, n, |_, _| next());
+        // well away from singular, but with a spread of scales
+        &g * g.transpose() + DMatrix::from_fn(n, n, |i, j| if i == j { 1e-2 * (1 + i % 7) as f64 } else { 0.0 })
+    }
+
+    /// Against nalgebra's unblocked factorisation, for sizes around the
+    /// panel width and a few panels, and `L L^T` against `A`.
+    #[test]
+    fn equals_the_unblocked_factor_and_reproduces_the_matrix() {
+        for (n, seed) in [(1, 1), (2, 2), (5, 3), (63, 4), (64, 5), (65, 6), (130, 7), (300, 8)] {
+            let a = spd(n, seed);
+            let l = cholesky_lower(&a).expect("positive definite");
+            let want = a.clone().cholesky().expect("nalgebra").l();
+            let scale = want.abs().max();
+            let err = (&l - &want).abs().max() / scale;
+            assert!(err < 1e-11, "n = {n}: factor differs by {err:e}");
+            let rec = (&l * l.transpose() - &a).abs().max() / a.abs().max();
+            assert!(rec < 1e-13, "n = {n}: L L^T - A = {rec:e}");
+            assert!((0..n).all(|j| (0..j).all(|i| l[(i, j)] == 0.0)), "n = {n}: upper triangle not zero");
+        }
+    }
+
+    #[test]
+    fn refuses_indefinite_and_non_finite_matrices() {
+        let mut a = spd(100, 9);
+        a[(70, 70)] = -1.0;
+        assert!(cholesky_lower(&a).is_none());
+        let mut b = spd(100, 10);
+        b[(3, 3)] = f64::NAN;
+        assert!(cholesky_lower(&b).is_none());
+        // only the lower triangle is read
+        let mut c = spd(80, 11);
+        let l = cholesky_lower(&c).unwrap();
+        c[(0, 79)] = 1e30;
+        assert_eq!(cholesky_lower(&c).unwrap(), l);
+    }
+}
