@@ -119,11 +119,9 @@ pub fn run(file: &Path, opts: &Options) -> Result<()> {
     let loaded = bind_all(cases)?;
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::output(format!("--out {}: {e}", opts.out.display())))?;
     let (todo, done): (Vec<_>, Vec<_>) = loaded.into_iter().partition(|(c, _, f)| {
-        use crate::output::sidecar::{is_complete, stale_fmus};
-        if !is_complete(&opts.out, c) {
-            return true;
-        }
-        let stale = stale_fmus(&opts.out, c, [&f[0], &f[1]]);
+        use crate::output::sidecar::{complete_sidecar, stale_fmus};
+        let Some(sidecar) = complete_sidecar(&opts.out, c) else { return true };
+        let stale = stale_fmus(&sidecar, [&f[0], &f[1]]);
         if !stale.is_empty() {
             ui::eprintln(&format!("rerun {}: its outputs were made with another {} FMU build", c.name, stale.join(" and ")));
         }

@@ -118,24 +118,24 @@ pub fn write(dir: &Path, name: &str, value: &Value) -> Result<()> {
 /// `complete: true`, describes the same scenario, and the files exist.
 /// Without the FMUs (`cosim list`) that is all; see [`stale_fmus`].
 pub fn is_complete(dir: &Path, case: &Case) -> bool {
-    let Some(v) = read(dir, case) else { return false };
-    let same = v.get("scenario_fingerprint").and_then(Value::as_str) == Some(fingerprint(case).as_str());
-    v.get("complete") == Some(&Value::Bool(true)) && same && output_paths(dir, case).iter().all(|p| p.is_file())
+    complete_sidecar(dir, case).is_some()
 }
 
-/// For a complete case: the roles whose FMU archive is not the one the
-/// outputs were made with (rebuilt FMUs keep their GUID when only the code
-/// changed, so the GUID cannot tell). Sidecars from before the digest was
-/// recorded count as stale.
-pub fn stale_fmus(dir: &Path, case: &Case, fmus: [&Fmu; 2]) -> Vec<&'static str> {
-    let Some(v) = read(dir, case) else { return Vec::new() };
+/// The sidecar of `case` if [`is_complete`] holds.
+pub fn complete_sidecar(dir: &Path, case: &Case) -> Option<Value> {
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(path(dir, &case.name)).ok()?).ok()?;
+    let same = v.get("scenario_fingerprint").and_then(Value::as_str) == Some(fingerprint(case).as_str());
+    (v.get("complete") == Some(&Value::Bool(true)) && same && output_paths(dir, case).iter().all(|p| p.is_file())).then_some(v)
+}
+
+/// For a complete case's sidecar: the roles whose FMU archive is not the
+/// one the outputs were made with (rebuilt FMUs keep their GUID when only
+/// the code changed, so the GUID cannot tell). Sidecars from before the
+/// digest was recorded count as stale.
+pub fn stale_fmus(sidecar: &Value, fmus: [&Fmu; 2]) -> Vec<&'static str> {
     Role::BOTH
         .into_iter()
-        .filter(|r| v.pointer(&format!("/fmus/{}/archive_fnv1a64", r.name())).and_then(Value::as_str) != Some(fmus[r.index()].digest.as_str()))
+        .filter(|r| sidecar.pointer(&format!("/fmus/{}/archive_fnv1a64", r.name())).and_then(Value::as_str) != Some(fmus[r.index()].digest.as_str()))
         .map(|r| r.name())
         .collect()
-}
-
-fn read(dir: &Path, case: &Case) -> Option<Value> {
-    serde_json::from_str(&std::fs::read_to_string(path(dir, &case.name)).ok()?).ok()
 }
