@@ -172,10 +172,11 @@ fn feature_covariance(a: &DMatrix<f64>, p: &DMatrix<f64>, c: &DMatrix<f64>, spec
                 for &(pc, pd) in &pairs[t2] {
                     // c1[j + l - 1] at lag difference j D, c2[i] at lag sum i D.
                     // sum over m = -mh..=mh of R_x(m) R_y(m + shift): a dot
-                    // product of two windows of the sequences
+                    // product of two windows of the sequences (most of a
+                    // bank's build, hence the vectorised one)
                     let win = |x: usize, y: usize, shift: isize| &seq[x * ns + y][(mt - mh + shift) as usize..=(mt + mh + shift) as usize];
-                    let c1: Vec<f64> = (-(nl - 1)..nl).map(|j| dot(win(pa, pc, 0), win(pb, pd, j * dd))).collect();
-                    let c2: Vec<f64> = (0..2 * nl - 1).map(|i| dot(win(pa, pd, i * dd), win(pb, pc, 0))).collect();
+                    let c1: Vec<f64> = (-(nl - 1)..nl).map(|j| rotor_core::linalg::dot(win(pa, pc, 0), win(pb, pd, j * dd))).collect();
+                    let c2: Vec<f64> = (0..2 * nl - 1).map(|i| rotor_core::linalg::dot(win(pa, pd, i * dd), win(pb, pc, 0))).collect();
                     for k1 in 0..l {
                         for k2 in 0..l {
                             block[(k1, k2)] += c1[k2 + l - 1 - k1] + c2[k1 + k2];
@@ -191,20 +192,6 @@ fn feature_covariance(a: &DMatrix<f64>, p: &DMatrix<f64>, c: &DMatrix<f64>, spec
         }
     }
     cov
-}
-
-/// `x . y` in four interleaved partial sums: the Bartlett sums are most of
-/// a bank's build, and one running sum cannot be vectorised.
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
-    let tail: f64 = xc.remainder().iter().zip(yc.remainder()).map(|(a, b)| a * b).sum();
-    for (a, b) in xc.zip(yc) {
-        for k in 0..4 {
-            acc[k] += a[k] * b[k];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// One candidate fault and the change of the features it causes.

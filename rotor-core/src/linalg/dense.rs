@@ -326,7 +326,7 @@ pub(crate) fn norm1_est_product(mats: &[&DMatrix<f64>]) -> f64 {
 /// serial chain of dependent adds that the compiler may not reorder, four
 /// times slower than this on the Schur and expm inner loops.
 #[inline]
-pub(crate) fn dot(x: &[f64], y: &[f64]) -> f64 {
+pub fn dot(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len().min(y.len());
     let (x, y) = (&x[..n], &y[..n]);
     let mut acc = [0.0f64; 8];

@@ -28,6 +28,7 @@ pub mod testsys;
 mod vanloan;
 
 pub use cholesky::cholesky_lower;
+pub use dense::dot;
 pub use expm::expm;
 pub use lagged::{lagged_covariance, lagged_covariances};
 pub use lyapunov::{
