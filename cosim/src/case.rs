@@ -28,14 +28,37 @@ pub struct Done {
 
 fn metadata(side: &Value) -> BTreeMap<String, String> {
     let mut m = BTreeMap::new();
-    for key in ["name", "scenario", "scenario_fingerprint", "seed", "fmus", "fault", "tool", "parameters"] {
+    for key in [
+        "name",
+        "scenario",
+        "scenario_fingerprint",
+        "seed",
+        "fmus",
+        "fault",
+        "tool",
+        "parameters",
+    ] {
         let v = side.get(key).cloned().unwrap_or(Value::Null);
-        m.insert(key.to_string(), if let Value::String(s) = v { s } else { v.to_string() });
+        m.insert(
+            key.to_string(),
+            if let Value::String(s) = v {
+                s
+            } else {
+                v.to_string()
+            },
+        );
     }
     m
 }
 
-pub fn run(case: &Case, b: &Binding, fmus: [&Fmu; 2], dir: &Path, verbose: bool, progress: &dyn Fn(u64)) -> Result<Done> {
+pub fn run(
+    case: &Case,
+    b: &Binding,
+    fmus: [&Fmu; 2],
+    dir: &Path,
+    verbose: bool,
+    progress: &dyn Fn(u64),
+) -> Result<Done> {
     let start = Instant::now();
     let headers: Vec<String> = b.columns.iter().map(|c| c.header.clone()).collect();
     let mut side = sidecar::describe(case, fmus, &headers, None);
@@ -45,7 +68,10 @@ pub fn run(case: &Case, b: &Binding, fmus: [&Fmu; 2], dir: &Path, verbose: bool,
         let (mut lp, params) = Loop::new(case, b, fmus, verbose)?;
         side = sidecar::describe(case, fmus, &headers, Some(&params));
         sidecar::write(dir, &case.name, &side)?;
-        let models = [fmus[Role::Plant.index()].md.model_name.as_str(), fmus[Role::Controller.index()].md.model_name.as_str()];
+        let models = [
+            fmus[Role::Plant.index()].md.model_name.as_str(),
+            fmus[Role::Controller.index()].md.model_name.as_str(),
+        ];
         let mut rec = Recorder::create(dir, case, &b.columns, models, metadata(&side))?;
         let mut row = vec![0.0; b.columns.len()];
         lp.sample(&mut row)?;
@@ -64,7 +90,10 @@ pub fn run(case: &Case, b: &Binding, fmus: [&Fmu; 2], dir: &Path, verbose: bool,
                 progress(pending);
                 pending = 0;
                 if let Some(signal) = crate::interrupt::received() {
-                    return Err(Error::interrupted(format!("interrupted by {signal} at t = {} s", lp.time())));
+                    return Err(Error::interrupted(format!(
+                        "interrupted by {signal} at t = {} s",
+                        lp.time()
+                    )));
                 }
             }
         }
@@ -87,7 +116,12 @@ pub fn run(case: &Case, b: &Binding, fmus: [&Fmu; 2], dir: &Path, verbose: bool,
             // Written last: only now are the outputs complete.
             obj.insert("complete".into(), json!(true));
             sidecar::write(dir, &case.name, &side)?;
-            Ok(Done { steps, rows, loop_s, total_s })
+            Ok(Done {
+                steps,
+                rows,
+                loop_s,
+                total_s,
+            })
         }
         Err(e) => {
             obj.insert("error".into(), json!(e.message));

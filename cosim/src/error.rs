@@ -56,23 +56,41 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
     pub fn bad_input(message: impl Into<String>) -> Error {
-        Error { kind: Kind::BadInput, message: message.into() }
+        Error {
+            kind: Kind::BadInput,
+            message: message.into(),
+        }
     }
     pub fn simulation(message: impl Into<String>) -> Error {
-        Error { kind: Kind::Simulation, message: message.into() }
+        Error {
+            kind: Kind::Simulation,
+            message: message.into(),
+        }
     }
     pub fn output(message: impl Into<String>) -> Error {
-        Error { kind: Kind::Output, message: message.into() }
+        Error {
+            kind: Kind::Output,
+            message: message.into(),
+        }
     }
     pub fn interrupted(message: impl Into<String>) -> Error {
-        Error { kind: Kind::Interrupted, message: message.into() }
+        Error {
+            kind: Kind::Interrupted,
+            message: message.into(),
+        }
     }
     pub fn internal(message: impl Into<String>) -> Error {
-        Error { kind: Kind::Internal, message: message.into() }
+        Error {
+            kind: Kind::Internal,
+            message: message.into(),
+        }
     }
     /// The same error with `context: ` in front of its message.
     pub fn context(self, context: impl fmt::Display) -> Error {
-        Error { kind: self.kind, message: format!("{context}: {}", self.message) }
+        Error {
+            kind: self.kind,
+            message: format!("{context}: {}", self.message),
+        }
     }
 }
 

@@ -11,7 +11,8 @@ use cosim::run::{self, Options};
 use cosim::scenario::{self, Format};
 use cosim::{ssp, ui};
 
-const EXIT_CODES: &str = "Exit codes: 0 ok; 1 internal error; 2 bad input (command line, scenario, \
+const EXIT_CODES: &str =
+    "Exit codes: 0 ok; 1 internal error; 2 bad input (command line, scenario, \
 variable names or values, missing/corrupt FMU, wrong FMI version); 3 simulation failure \
 (FMU error in a step, diverging loop); 4 results could not be written; 130 interrupted (SIGINT or \
 SIGTERM; the running cases are left incomplete, rerun to redo them).";
@@ -81,21 +82,71 @@ fn pick(cases: Vec<scenario::Case>, name: Option<&str>) -> Result<scenario::Case
     match name {
         Some(n) => {
             let names: Vec<String> = cases.iter().map(|c| c.name.clone()).collect();
-            cases.into_iter().find(|c| c.name == n).ok_or_else(|| Error::bad_input(cosim::resolve::unknown("scenario", n, names.iter().map(String::as_str))))
+            cases.into_iter().find(|c| c.name == n).ok_or_else(|| {
+                Error::bad_input(cosim::resolve::unknown(
+                    "scenario",
+                    n,
+                    names.iter().map(String::as_str),
+                ))
+            })
         }
         None if cases.len() == 1 => Ok(cases.into_iter().next().expect("one case")),
-        None => Err(Error::bad_input(format!("the campaign has {} scenarios: choose one with --scenario ({})", cases.len(), cases.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")))),
+        None => Err(Error::bad_input(format!(
+            "the campaign has {} scenarios: choose one with --scenario ({})",
+            cases.len(),
+            cases
+                .iter()
+                .map(|c| c.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))),
     }
 }
 
 fn main_result(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Run { file, out, only, duration, format, shard, jobs, verbose } => {
-            let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
-            run::run(&file, &Options { out, only, duration_s: duration, format, shard, jobs, verbose })
+        Command::Run {
+            file,
+            out,
+            only,
+            duration,
+            format,
+            shard,
+            jobs,
+            verbose,
+        } => {
+            let jobs = jobs.unwrap_or_else(|| {
+                std::thread::available_parallelism()
+                    .map(|n| n.get())
+                    .unwrap_or(1)
+            });
+            run::run(
+                &file,
+                &Options {
+                    out,
+                    only,
+                    duration_s: duration,
+                    format,
+                    shard,
+                    jobs,
+                    verbose,
+                },
+            )
         }
-        Command::List { file, out, only, shard } => {
-            let cases = run::select(&file, &Options { only, shard, ..Options::default() })?;
+        Command::List {
+            file,
+            out,
+            only,
+            shard,
+        } => {
+            let cases = run::select(
+                &file,
+                &Options {
+                    only,
+                    shard,
+                    ..Options::default()
+                },
+            )?;
             let mut stdout = std::io::stdout().lock();
             for c in &cases {
                 let status = match &out {
@@ -112,7 +163,11 @@ fn main_result(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Ssp { out, scenario, campaign } => {
+        Command::Ssp {
+            out,
+            scenario,
+            campaign,
+        } => {
             let cases = match &campaign {
                 Some(f) => scenario::load(f)?,
                 // As `cosim run`, which always takes a file: no campaign is implied.
@@ -141,7 +196,11 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { exit::BAD_INPUT } else { exit::OK });
+            return ExitCode::from(if e.use_stderr() {
+                exit::BAD_INPUT
+            } else {
+                exit::OK
+            });
         }
     };
     match std::panic::catch_unwind(|| main_result(cli)) {

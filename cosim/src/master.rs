@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 
 use crate::error::{Error, Result};
-use crate::fmu::{Fmu, FmiError, Slave};
+use crate::fmu::{FmiError, Fmu, Slave};
 use crate::resolve::{Binding, Role};
 use crate::scenario::{Case, Ordering};
 
@@ -51,22 +51,48 @@ pub type Parameters = [BTreeMap<String, serde_json::Value>; 2];
 impl<'a> Loop<'a> {
     /// Instantiates both FMUs, sets the parameters and initialises them.
     /// Failures here are bad input (the FMU refused the configuration).
-    pub fn new(case: &Case, b: &Binding, fmus: [&'a Fmu; 2], verbose: bool) -> Result<(Loop<'a>, Parameters)> {
+    pub fn new(
+        case: &Case,
+        b: &Binding,
+        fmus: [&'a Fmu; 2],
+        verbose: bool,
+    ) -> Result<(Loop<'a>, Parameters)> {
         let mut slaves = Vec::new();
         for role in Role::BOTH {
             let fmu = fmus[role.index()];
-            let mut s = fmu.instantiate(role.name(), format!("{}/{}", case.name, role.name()), verbose).map_err(|e| e.context(role.name()))?;
+            let mut s = fmu
+                .instantiate(
+                    role.name(),
+                    format!("{}/{}", case.name, role.name()),
+                    verbose,
+                )
+                .map_err(|e| e.context(role.name()))?;
             for (var, value) in &b.params[role.index()] {
-                s.set_value(var, *value).map_err(|e| Error::bad_input(format!("{}: setting {} = {value:?}: {e}", role.name(), var.name)))?;
+                s.set_value(var, *value).map_err(|e| {
+                    Error::bad_input(format!(
+                        "{}: setting {} = {value:?}: {e}",
+                        role.name(),
+                        var.name
+                    ))
+                })?;
             }
-            s.enter_initialization(0.0, case.duration_s).map_err(fmi(role, None))?;
+            s.enter_initialization(0.0, case.duration_s)
+                .map_err(fmi(role, None))?;
             s.exit_initialization().map_err(fmi(role, None))?;
             slaves.push(s);
         }
         let mut params: Parameters = Default::default();
         for role in Role::BOTH {
-            for v in fmus[role.index()].md.variables.iter().filter(|v| v.causality == "parameter" || v.causality == "calculatedParameter") {
-                let value = slaves[role.index()].get_value(v).map(|x| x.to_json()).unwrap_or(serde_json::Value::Null);
+            for v in fmus[role.index()]
+                .md
+                .variables
+                .iter()
+                .filter(|v| v.causality == "parameter" || v.causality == "calculatedParameter")
+            {
+                let value = slaves[role.index()]
+                    .get_value(v)
+                    .map(|x| x.to_json())
+                    .unwrap_or(serde_json::Value::Null);
                 params[role.index()].insert(v.name.clone(), value);
             }
         }
@@ -76,14 +102,32 @@ impl<'a> Loop<'a> {
                 from,
                 from_vrs: list.iter().map(|c| c.from.1.vr).collect(),
                 to_vrs: list.iter().map(|c| c.to.1.vr).collect(),
-                names: list.iter().map(|c| format!("{}.{}", from.name(), c.from.1.name)).collect(),
+                names: list
+                    .iter()
+                    .map(|c| format!("{}.{}", from.name(), c.from.1.name))
+                    .collect(),
                 values: vec![0.0; list.len()],
             }
         });
-        let rec_pos = Role::BOTH.map(|r| b.columns.iter().enumerate().filter(|(_, c)| c.role == r).map(|(i, _)| i).collect::<Vec<_>>());
-        let rec_vrs = Role::BOTH.map(|r| b.columns.iter().filter(|c| c.role == r).map(|c| c.var.vr).collect::<Vec<_>>());
+        let rec_pos = Role::BOTH.map(|r| {
+            b.columns
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.role == r)
+                .map(|(i, _)| i)
+                .collect::<Vec<_>>()
+        });
+        let rec_vrs = Role::BOTH.map(|r| {
+            b.columns
+                .iter()
+                .filter(|c| c.role == r)
+                .map(|c| c.var.vr)
+                .collect::<Vec<_>>()
+        });
         let rec_buf = Role::BOTH.map(|r| vec![0.0; rec_vrs[r.index()].len()]);
-        let [p, c]: [Box<dyn Slave + 'a>; 2] = slaves.try_into().map_err(|_| Error::internal("two slaves expected"))?;
+        let [p, c]: [Box<dyn Slave + 'a>; 2] = slaves
+            .try_into()
+            .map_err(|_| Error::internal("two slaves expected"))?;
         let lp = Loop {
             slaves: [p, c],
             exchange,
@@ -115,8 +159,14 @@ impl<'a> Loop<'a> {
     fn read(&mut self, i: usize, t: f64) -> Result<()> {
         let x = &mut self.exchange[i];
         let from = x.from;
-        self.slaves[from.index()].get_real(&x.from_vrs, &mut x.values).map_err(fmi(from, Some(t)))?;
-        if let Some(j) = x.values.iter().position(|&v| out_of_bounds(v, self.abort_above)) {
+        self.slaves[from.index()]
+            .get_real(&x.from_vrs, &mut x.values)
+            .map_err(fmi(from, Some(t)))?;
+        if let Some(j) = x
+            .values
+            .iter()
+            .position(|&v| out_of_bounds(v, self.abort_above))
+        {
             let (name, v) = (x.names[j].clone(), x.values[j]);
             return Err(self.diverged(&name, v));
         }
@@ -126,13 +176,21 @@ impl<'a> Loop<'a> {
     /// Writes exchange `i` into its destination FMU.
     fn write(&mut self, i: usize, t: f64) -> Result<()> {
         let x = &self.exchange[i];
-        let to = if x.from == Role::Plant { Role::Controller } else { Role::Plant };
-        self.slaves[to.index()].set_real(&x.to_vrs, &x.values).map_err(fmi(to, Some(t)))
+        let to = if x.from == Role::Plant {
+            Role::Controller
+        } else {
+            Role::Plant
+        };
+        self.slaves[to.index()]
+            .set_real(&x.to_vrs, &x.values)
+            .map_err(fmi(to, Some(t)))
     }
 
     fn step_one(&mut self, role: Role, t: f64) -> Result<()> {
         let h = self.h;
-        self.slaves[role.index()].do_step(t, h).map_err(fmi(role, Some(t)))
+        self.slaves[role.index()]
+            .do_step(t, h)
+            .map_err(fmi(role, Some(t)))
     }
 
     /// One communication step from `t_k` to `t_{k+1}`.
@@ -169,7 +227,9 @@ impl<'a> Loop<'a> {
             if self.rec_vrs[i].is_empty() {
                 continue;
             }
-            self.slaves[i].get_real(&self.rec_vrs[i], &mut self.rec_buf[i]).map_err(fmi(r, Some(t)))?;
+            self.slaves[i]
+                .get_real(&self.rec_vrs[i], &mut self.rec_buf[i])
+                .map_err(fmi(r, Some(t)))?;
             for (v, &pos) in self.rec_buf[i].iter().zip(&self.rec_pos[i]) {
                 row[pos] = *v;
             }
@@ -184,7 +244,9 @@ impl<'a> Loop<'a> {
     pub fn terminate(&mut self) -> Result<()> {
         let t = self.time();
         for r in Role::BOTH {
-            self.slaves[r.index()].terminate().map_err(fmi(r, Some(t)))?;
+            self.slaves[r.index()]
+                .terminate()
+                .map_err(fmi(r, Some(t)))?;
         }
         Ok(())
     }

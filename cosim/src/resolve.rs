@@ -73,14 +73,19 @@ pub fn glob(pattern: &str, name: &str) -> bool {
 
 /// `what "name" (closest: a, b, c)`, the candidates sorted by edit distance.
 pub fn unknown<'a>(what: &str, name: &str, candidates: impl Iterator<Item = &'a str>) -> String {
-    let mut c: Vec<(usize, &str)> = candidates.map(|v| (strsim::levenshtein(name, v), v)).collect();
+    let mut c: Vec<(usize, &str)> = candidates
+        .map(|v| (strsim::levenshtein(name, v), v))
+        .collect();
     c.sort();
     c.dedup();
     let best: Vec<&str> = c.iter().take(3).map(|(_, v)| *v).collect();
     if best.is_empty() {
         format!("unknown {what} \"{name}\"")
     } else {
-        format!("unknown {what} \"{name}\" (closest valid names: {})", best.join(", "))
+        format!(
+            "unknown {what} \"{name}\" (closest valid names: {})",
+            best.join(", ")
+        )
     }
 }
 
@@ -94,13 +99,31 @@ fn typed(var: &Variable, v: &toml::Value, fmi_major: u8) -> std::result::Result<
     let value = match (var.ty, v) {
         (VarType::Float64, toml::Value::Float(f)) => Value::F64(*f),
         (VarType::Float64, toml::Value::Integer(i)) => Value::F64(*i as f64),
-        (VarType::Int32 | VarType::Enumeration, toml::Value::Integer(i)) if i32::try_from(*i).is_ok() => Value::I64(*i),
+        (VarType::Int32 | VarType::Enumeration, toml::Value::Integer(i))
+            if i32::try_from(*i).is_ok() =>
+        {
+            Value::I64(*i)
+        }
         (VarType::Int64, toml::Value::Integer(i)) => Value::I64(*i),
-        (VarType::UInt32, toml::Value::Integer(i)) if u32::try_from(*i).is_ok() => Value::U64(*i as u64),
+        (VarType::UInt32, toml::Value::Integer(i)) if u32::try_from(*i).is_ok() => {
+            Value::U64(*i as u64)
+        }
         (VarType::UInt64, toml::Value::Integer(i)) if *i >= 0 => Value::U64(*i as u64),
         (VarType::Boolean, toml::Value::Boolean(b)) => Value::Bool(*b),
-        (VarType::Int32 | VarType::Enumeration | VarType::UInt32 | VarType::UInt64, toml::Value::Integer(i)) => return Err(format!("{i} is out of range for {ty}")),
-        (VarType::Float64 | VarType::Int32 | VarType::Enumeration | VarType::Int64 | VarType::UInt32 | VarType::UInt64 | VarType::Boolean, other) => {
+        (
+            VarType::Int32 | VarType::Enumeration | VarType::UInt32 | VarType::UInt64,
+            toml::Value::Integer(i),
+        ) => return Err(format!("{i} is out of range for {ty}")),
+        (
+            VarType::Float64
+            | VarType::Int32
+            | VarType::Enumeration
+            | VarType::Int64
+            | VarType::UInt32
+            | VarType::UInt64
+            | VarType::Boolean,
+            other,
+        ) => {
             return Err(format!("{other} is not a valid {ty} value"));
         }
         (_, _) => return Err(format!("type {ty} is not supported by cosim")),
@@ -132,14 +155,35 @@ pub fn bind(case: &Case, mds: [&ModelDescription; 2]) -> Result<Binding> {
     let mut params: [Vec<(Variable, Value)>; 2] = [Vec::new(), Vec::new()];
     for role in Role::BOTH {
         let md = mds[role.index()];
-        let given = if role == Role::Plant { &case.plant } else { &case.controller };
-        let parameters = || md.variables.iter().filter(|v| v.causality == "parameter").map(|v| v.name.as_str());
+        let given = if role == Role::Plant {
+            &case.plant
+        } else {
+            &case.controller
+        };
+        let parameters = || {
+            md.variables
+                .iter()
+                .filter(|v| v.causality == "parameter")
+                .map(|v| v.name.as_str())
+        };
         for (name, value) in given {
             match md.variable(name) {
-                None => errors.push(unknown(&format!("{} parameter", role.name()), name, parameters())),
+                None => errors.push(unknown(
+                    &format!("{} parameter", role.name()),
+                    name,
+                    parameters(),
+                )),
                 // An input nothing feeds may be held at a value given here.
-                Some(v) if v.causality != "parameter" && v.causality != "input" => errors.push(format!("{} variable \"{name}\" is an {}, not a parameter", role.name(), v.causality)),
-                Some(_) if role == Role::Plant && name == SEED_VARIABLE => errors.push(format!("set the seed with `seed = ...`, not plant.{SEED_VARIABLE}")),
+                Some(v) if v.causality != "parameter" && v.causality != "input" => {
+                    errors.push(format!(
+                        "{} variable \"{name}\" is an {}, not a parameter",
+                        role.name(),
+                        v.causality
+                    ))
+                }
+                Some(_) if role == Role::Plant && name == SEED_VARIABLE => errors.push(format!(
+                    "set the seed with `seed = ...`, not plant.{SEED_VARIABLE}"
+                )),
                 Some(v) => match typed(v, value, md.fmi_major) {
                     Ok(x) => params[role.index()].push((v.clone(), x)),
                     Err(m) => errors.push(format!("{} parameter {name}: {m}", role.name())),
@@ -148,7 +192,11 @@ pub fn bind(case: &Case, mds: [&ModelDescription; 2]) -> Result<Binding> {
         }
     }
     if let Some(v) = mds[0].variable(SEED_VARIABLE) {
-        match typed(v, &toml::Value::Integer(i64::try_from(case.seed).unwrap_or(i64::MAX)), mds[0].fmi_major) {
+        match typed(
+            v,
+            &toml::Value::Integer(i64::try_from(case.seed).unwrap_or(i64::MAX)),
+            mds[0].fmi_major,
+        ) {
             Ok(x) => params[0].push((v.clone(), x)),
             Err(m) => errors.push(format!("seed: {m}")),
         }
@@ -157,7 +205,11 @@ pub fn bind(case: &Case, mds: [&ModelDescription; 2]) -> Result<Binding> {
     let couplings = couplings(case, mds, &mut errors);
     check_inputs(case, mds, &couplings, &params, &mut errors);
     if errors.is_empty() {
-        Ok(Binding { params, columns, couplings })
+        Ok(Binding {
+            params,
+            columns,
+            couplings,
+        })
     } else {
         Err(Error::bad_input(errors.join("\n  ")))
     }
@@ -165,7 +217,10 @@ pub fn bind(case: &Case, mds: [&ModelDescription; 2]) -> Result<Binding> {
 
 fn split_role(s: &str) -> (Option<Role>, &str) {
     for role in Role::BOTH {
-        if let Some(rest) = s.strip_prefix(role.name()).and_then(|r| r.strip_prefix('.')) {
+        if let Some(rest) = s
+            .strip_prefix(role.name())
+            .and_then(|r| r.strip_prefix('.'))
+        {
             return (Some(role), rest);
         }
     }
@@ -184,20 +239,50 @@ fn columns(case: &Case, mds: [&ModelDescription; 2], errors: &mut Vec<String>) -
             for v in &mds[r.index()].variables {
                 // A bare name means the FMU that outputs it.
                 if glob(pattern, &v.name) && (role.is_some() || is_output(v)) {
-                    let header = if pattern.contains('*') { format!("{}{}", role.map(|r| format!("{}.", r.name())).unwrap_or_default(), v.name) } else { entry.clone() };
-                    found.push(Column { header, role: r, var: v.clone() });
+                    let header = if pattern.contains('*') {
+                        format!(
+                            "{}{}",
+                            role.map(|r| format!("{}.", r.name())).unwrap_or_default(),
+                            v.name
+                        )
+                    } else {
+                        entry.clone()
+                    };
+                    found.push(Column {
+                        header,
+                        role: r,
+                        var: v.clone(),
+                    });
                 }
             }
         }
         if found.is_empty() {
-            let all = mds.iter().zip(Role::BOTH).flat_map(|(md, r)| md.variables.iter().filter(move |v| role.is_some_and(|x| x == r) || (role.is_none() && is_output(v))).map(|v| v.name.as_str()));
-            errors.push(unknown(if role.is_some() { "recorded variable" } else { "recorded output (prefix plant. or controller. for other variables)" }, pattern, all));
+            let all = mds.iter().zip(Role::BOTH).flat_map(|(md, r)| {
+                md.variables
+                    .iter()
+                    .filter(move |v| {
+                        role.is_some_and(|x| x == r) || (role.is_none() && is_output(v))
+                    })
+                    .map(|v| v.name.as_str())
+            });
+            errors.push(unknown(
+                if role.is_some() {
+                    "recorded variable"
+                } else {
+                    "recorded output (prefix plant. or controller. for other variables)"
+                },
+                pattern,
+                all,
+            ));
         } else if !pattern.contains('*') && found.len() > 1 {
             errors.push(format!("record \"{entry}\" is an output of both FMUs: write plant.{pattern} or controller.{pattern}"));
         }
         for c in found {
             if c.var.ty != VarType::Float64 || c.var.is_array {
-                errors.push(format!("record \"{}\": only scalar Real/Float64 variables can be recorded", c.header));
+                errors.push(format!(
+                    "record \"{}\": only scalar Real/Float64 variables can be recorded",
+                    c.header
+                ));
             } else if !out.iter().any(|o| o.role == c.role && o.var.vr == c.var.vr) {
                 out.push(c);
             }
@@ -206,17 +291,27 @@ fn columns(case: &Case, mds: [&ModelDescription; 2], errors: &mut Vec<String>) -
     out
 }
 
-fn lookup(spec: &str, mds: [&ModelDescription; 2], errors: &mut Vec<String>) -> Option<(Role, Variable)> {
+fn lookup(
+    spec: &str,
+    mds: [&ModelDescription; 2],
+    errors: &mut Vec<String>,
+) -> Option<(Role, Variable)> {
     match split_role(spec.trim()) {
         (Some(r), name) => match mds[r.index()].variable(name) {
             Some(v) => Some((r, v.clone())),
             None => {
-                errors.push(unknown(&format!("{} variable", r.name()), name, mds[r.index()].variables.iter().map(|v| v.name.as_str())));
+                errors.push(unknown(
+                    &format!("{} variable", r.name()),
+                    name,
+                    mds[r.index()].variables.iter().map(|v| v.name.as_str()),
+                ));
                 None
             }
         },
         (None, _) => {
-            errors.push(format!("connection end \"{spec}\" must start with plant. or controller."));
+            errors.push(format!(
+                "connection end \"{spec}\" must start with plant. or controller."
+            ));
             None
         }
     }
@@ -227,11 +322,18 @@ fn couplings(case: &Case, mds: [&ModelDescription; 2], errors: &mut Vec<String>)
     if let Some(list) = &case.connections {
         for c in list {
             let Some((a, b)) = c.split_once("->") else {
-                errors.push(format!("connection \"{c}\" must read \"plant.output -> controller.input\""));
+                errors.push(format!(
+                    "connection \"{c}\" must read \"plant.output -> controller.input\""
+                ));
                 continue;
             };
             if let (Some(from), Some(to)) = (lookup(a, mds, errors), lookup(b, mds, errors)) {
-                if from.0 == to.0 || !is_output(&from.1) || to.1.causality != "input" || from.1.ty != VarType::Float64 || to.1.ty != VarType::Float64 {
+                if from.0 == to.0
+                    || !is_output(&from.1)
+                    || to.1.causality != "input"
+                    || from.1.ty != VarType::Float64
+                    || to.1.ty != VarType::Float64
+                {
                     errors.push(format!("connection \"{c}\" must go from a Real output of one FMU to a Real input of the other"));
                 } else {
                     out.push(Coupling { from, to });
@@ -239,10 +341,23 @@ fn couplings(case: &Case, mds: [&ModelDescription; 2], errors: &mut Vec<String>)
             }
         }
     } else {
-        for (src, dst) in [(Role::Plant, Role::Controller), (Role::Controller, Role::Plant)] {
-            for v in mds[src.index()].variables.iter().filter(|v| is_output(v) && v.ty == VarType::Float64) {
-                if let Some(w) = mds[dst.index()].variable(&v.name).filter(|w| w.causality == "input" && w.ty == VarType::Float64) {
-                    out.push(Coupling { from: (src, v.clone()), to: (dst, w.clone()) });
+        for (src, dst) in [
+            (Role::Plant, Role::Controller),
+            (Role::Controller, Role::Plant),
+        ] {
+            for v in mds[src.index()]
+                .variables
+                .iter()
+                .filter(|v| is_output(v) && v.ty == VarType::Float64)
+            {
+                if let Some(w) = mds[dst.index()]
+                    .variable(&v.name)
+                    .filter(|w| w.causality == "input" && w.ty == VarType::Float64)
+                {
+                    out.push(Coupling {
+                        from: (src, v.clone()),
+                        to: (dst, w.clone()),
+                    });
                 }
             }
         }
@@ -261,7 +376,13 @@ const MODEL_NAMES: [&str; 2] = ["RotorAmb", "AmbController"];
 /// would "succeed" with a free-floating rotor. Swapped FMUs are named as
 /// such, since they also put the seed and the `[plant]` values on the
 /// wrong model.
-fn check_inputs(case: &Case, mds: [&ModelDescription; 2], couplings: &[Coupling], set: &[Vec<(Variable, Value)>; 2], errors: &mut Vec<String>) {
+fn check_inputs(
+    case: &Case,
+    mds: [&ModelDescription; 2],
+    couplings: &[Coupling],
+    set: &[Vec<(Variable, Value)>; 2],
+    errors: &mut Vec<String>,
+) {
     let mut open = Vec::new();
     for r in Role::BOTH {
         let i = r.index();
@@ -269,7 +390,12 @@ fn check_inputs(case: &Case, mds: [&ModelDescription; 2], couplings: &[Coupling]
             let connected = couplings.iter().any(|c| c.to.0 == r && c.to.1.vr == v.vr);
             let given = set[i].iter().any(|(w, _)| w.vr == v.vr);
             if connected && given {
-                errors.push(format!("{} input {} is connected, so [{}] cannot also set it", r.name(), v.name, r.name()));
+                errors.push(format!(
+                    "{} input {} is connected, so [{}] cannot also set it",
+                    r.name(),
+                    v.name,
+                    r.name()
+                ));
             } else if !connected && !given {
                 open.push(format!("{}.{}", r.name(), v.name));
             }
@@ -305,13 +431,30 @@ mod tests {
 
     #[test]
     fn globs() {
-        assert!(glob("d*_y", "d1_y") && glob("*", "x") && glob("x_y1_*", "x_y1_6") && glob("a*b*c", "abc"));
-        assert!(!glob("d*_y", "d1_vy_z") && !glob("d*_y", "d1_z") && !glob("ab", "abc") && !glob("a*a", "a"));
+        assert!(
+            glob("d*_y", "d1_y")
+                && glob("*", "x")
+                && glob("x_y1_*", "x_y1_6")
+                && glob("a*b*c", "abc")
+        );
+        assert!(
+            !glob("d*_y", "d1_vy_z")
+                && !glob("d*_y", "d1_z")
+                && !glob("ab", "abc")
+                && !glob("a*a", "a")
+        );
     }
 
     #[test]
     fn suggestions_are_nearest_first() {
-        let m = unknown("parameter", "fault_xi", ["speed_rad_s", "fault_xi_s", "fault_xi_b"].into_iter());
-        assert!(m.contains("closest valid names: fault_xi_b, fault_xi_s, speed_rad_s"), "{m}");
+        let m = unknown(
+            "parameter",
+            "fault_xi",
+            ["speed_rad_s", "fault_xi_s", "fault_xi_b"].into_iter(),
+        );
+        assert!(
+            m.contains("closest valid names: fault_xi_b, fault_xi_s, speed_rad_s"),
+            "{m}"
+        );
     }
 }

@@ -32,7 +32,10 @@ pub struct Options {
 pub fn parse_shard(s: &str) -> std::result::Result<(usize, usize), String> {
     let bad = || format!("--shard {s}: expected K/N with 1 <= K <= N, e.g. 1/4");
     let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let (k, n): (usize, usize) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+    let (k, n): (usize, usize) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
     if k == 0 || n == 0 || k > n {
         return Err(bad());
     }
@@ -49,18 +52,32 @@ pub fn select(file: &Path, opts: &Options) -> Result<Vec<Case>> {
         if let Some(f) = opts.format {
             c.format = f;
         }
-        scenario::check(c).map_err(|e| e.context(format!("scenario \"{}\" with the command-line overrides", c.name)))?;
+        scenario::check(c).map_err(|e| {
+            e.context(format!(
+                "scenario \"{}\" with the command-line overrides",
+                c.name
+            ))
+        })?;
     }
     if !opts.only.is_empty() {
         for pattern in &opts.only {
             if !cases.iter().any(|c| resolve::glob(pattern, &c.name)) {
-                return Err(Error::bad_input(resolve::unknown("scenario (--only)", pattern, cases.iter().map(|c| c.name.as_str()))));
+                return Err(Error::bad_input(resolve::unknown(
+                    "scenario (--only)",
+                    pattern,
+                    cases.iter().map(|c| c.name.as_str()),
+                )));
             }
         }
         cases.retain(|c| opts.only.iter().any(|p| resolve::glob(p, &c.name)));
     }
     if let Some((k, n)) = opts.shard {
-        cases = cases.into_iter().enumerate().filter(|(i, _)| i % n == k - 1).map(|(_, c)| c).collect();
+        cases = cases
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| i % n == k - 1)
+            .map(|(_, c)| c)
+            .collect();
     }
     Ok(cases)
 }
@@ -69,10 +86,14 @@ pub fn select(file: &Path, opts: &Options) -> Result<Vec<Case>> {
 pub fn load_fmus(cases: &[Case]) -> Result<HashMap<(PathBuf, u8), Arc<Fmu>>> {
     let mut fmus = HashMap::new();
     for c in cases {
-        for (role, path) in [(Role::Plant, &c.plant_fmu), (Role::Controller, &c.controller_fmu)] {
+        for (role, path) in [
+            (Role::Plant, &c.plant_fmu),
+            (Role::Controller, &c.controller_fmu),
+        ] {
             let key = (path.clone(), c.fmi_version);
             if let std::collections::hash_map::Entry::Vacant(slot) = fmus.entry(key) {
-                let f = Fmu::open(path, role.name(), c.fmi_version).map_err(|e| e.context(format!("scenario \"{}\"", c.name)))?;
+                let f = Fmu::open(path, role.name(), c.fmi_version)
+                    .map_err(|e| e.context(format!("scenario \"{}\"", c.name)))?;
                 slot.insert(Arc::new(f));
             }
         }
@@ -88,7 +109,10 @@ pub fn bind_all(cases: Vec<Case>) -> Result<Loaded> {
     let mut out = Vec::new();
     let mut errors = Vec::new();
     for c in cases {
-        let pair = [fmus[&(c.plant_fmu.clone(), c.fmi_version)].clone(), fmus[&(c.controller_fmu.clone(), c.fmi_version)].clone()];
+        let pair = [
+            fmus[&(c.plant_fmu.clone(), c.fmi_version)].clone(),
+            fmus[&(c.controller_fmu.clone(), c.fmi_version)].clone(),
+        ];
         match resolve::bind(&c, [&pair[0].md, &pair[1].md]) {
             Ok(b) => out.push((c, b, pair)),
             Err(e) => errors.push(format!("scenario \"{}\":\n  {}", c.name, e.message)),
@@ -103,7 +127,9 @@ pub fn bind_all(cases: Vec<Case>) -> Result<Loaded> {
 
 fn bar(total: u64, cases: usize) -> ProgressBar {
     let pb = ProgressBar::new(total);
-    if let Ok(style) = ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent:>3}% {msg} ETA {eta}") {
+    if let Ok(style) =
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent:>3}% {msg} ETA {eta}")
+    {
         pb.set_style(style.progress_chars("=> "));
     }
     pb.set_message(format!("0/{cases} cases"));
@@ -117,13 +143,20 @@ pub fn run(file: &Path, opts: &Options) -> Result<()> {
         return Ok(());
     }
     let loaded = bind_all(cases)?;
-    std::fs::create_dir_all(&opts.out).map_err(|e| Error::output(format!("--out {}: {e}", opts.out.display())))?;
+    std::fs::create_dir_all(&opts.out)
+        .map_err(|e| Error::output(format!("--out {}: {e}", opts.out.display())))?;
     let (todo, done): (Vec<_>, Vec<_>) = loaded.into_iter().partition(|(c, _, f)| {
         use crate::output::sidecar::{complete_sidecar, stale_fmus};
-        let Some(sidecar) = complete_sidecar(&opts.out, c) else { return true };
+        let Some(sidecar) = complete_sidecar(&opts.out, c) else {
+            return true;
+        };
         let stale = stale_fmus(&sidecar, [&f[0], &f[1]]);
         if !stale.is_empty() {
-            ui::eprintln(&format!("rerun {}: its outputs were made with another {} FMU build", c.name, stale.join(" and ")));
+            ui::eprintln(&format!(
+                "rerun {}: its outputs were made with another {} FMU build",
+                c.name,
+                stale.join(" and ")
+            ));
         }
         !stale.is_empty()
     });
@@ -148,13 +181,29 @@ pub fn run(file: &Path, opts: &Options) -> Result<()> {
                     break;
                 }
                 let i = next.fetch_add(1, AtomicOrdering::Relaxed);
-                let Some((c, b, fmus)) = todo.get(i) else { break };
+                let Some((c, b, fmus)) = todo.get(i) else {
+                    break;
+                };
                 let progress = |n: u64| pb.inc(n);
-                let r = case::run(c, b, [&fmus[0], &fmus[1]], &opts.out, opts.verbose, &progress);
+                let r = case::run(
+                    c,
+                    b,
+                    [&fmus[0], &fmus[1]],
+                    &opts.out,
+                    opts.verbose,
+                    &progress,
+                );
                 let n = finished.fetch_add(1, AtomicOrdering::Relaxed) + 1;
                 pb.set_message(format!("{n}/{} cases", todo.len()));
                 match r {
-                    Ok(d) => ui::eprintln(&format!("done {}: {} steps, {} rows, {:.2} s ({:.1} simulated s per wall s)", c.name, d.steps, d.rows, d.total_s, d.steps as f64 * c.step_s / d.loop_s.max(1e-9))),
+                    Ok(d) => ui::eprintln(&format!(
+                        "done {}: {} steps, {} rows, {:.2} s ({:.1} simulated s per wall s)",
+                        c.name,
+                        d.steps,
+                        d.rows,
+                        d.total_s,
+                        d.steps as f64 * c.step_s / d.loop_s.max(1e-9)
+                    )),
                     // Reported once, at the end, with the cases never started.
                     Err(e) if e.kind == Kind::Interrupted => {
                         if let Ok(mut f) = failures.lock() {
@@ -175,30 +224,61 @@ pub fn run(file: &Path, opts: &Options) -> Result<()> {
     ui::set_bar(None);
     let failures = failures.into_inner().unwrap_or_default();
     let not_started = todo.len().saturating_sub(finished.into_inner());
-    if let Some(signal) = crate::interrupt::received().filter(|_| not_started > 0 || failures.iter().any(|(_, e)| e.kind == Kind::Interrupted)) {
+    if let Some(signal) = crate::interrupt::received()
+        .filter(|_| not_started > 0 || failures.iter().any(|(_, e)| e.kind == Kind::Interrupted))
+    {
         return Err(interrupted(signal, &failures, not_started));
     }
     if failures.is_empty() {
         return Ok(());
     }
-    let kind = failures.iter().map(|(_, e)| e.kind).max().unwrap_or(Kind::Simulation);
-    let list: Vec<String> = failures.iter().map(|(n, e)| format!("  {n}: {}", e.message)).collect();
-    Err(Error { kind, message: format!("{} of {} cases failed:\n{}", failures.len(), todo.len(), list.join("\n")) })
+    let kind = failures
+        .iter()
+        .map(|(_, e)| e.kind)
+        .max()
+        .unwrap_or(Kind::Simulation);
+    let list: Vec<String> = failures
+        .iter()
+        .map(|(n, e)| format!("  {n}: {}", e.message))
+        .collect();
+    Err(Error {
+        kind,
+        message: format!(
+            "{} of {} cases failed:\n{}",
+            failures.len(),
+            todo.len(),
+            list.join("\n")
+        ),
+    })
 }
 
 /// One line per case the signal stopped (their sidecars say incomplete),
 /// then the other failures and the cases never started, if any.
 fn interrupted(signal: &str, failures: &[(String, Error)], not_started: usize) -> Error {
-    let mut lines: Vec<String> = failures.iter().filter(|(_, e)| e.kind == Kind::Interrupted).map(|(n, _)| format!("interrupted: case {n} left incomplete; rerun to redo it")).collect();
+    let mut lines: Vec<String> = failures
+        .iter()
+        .filter(|(_, e)| e.kind == Kind::Interrupted)
+        .map(|(n, _)| format!("interrupted: case {n} left incomplete; rerun to redo it"))
+        .collect();
     if lines.is_empty() {
         lines.push(format!("interrupted by {signal} between cases"));
     }
-    let other: Vec<String> = failures.iter().filter(|(_, e)| e.kind != Kind::Interrupted).map(|(n, e)| format!("  {n}: {}", e.message)).collect();
+    let other: Vec<String> = failures
+        .iter()
+        .filter(|(_, e)| e.kind != Kind::Interrupted)
+        .map(|(n, e)| format!("  {n}: {}", e.message))
+        .collect();
     if !other.is_empty() {
-        lines.push(format!("{} other cases failed:\n{}", other.len(), other.join("\n")));
+        lines.push(format!(
+            "{} other cases failed:\n{}",
+            other.len(),
+            other.join("\n")
+        ));
     }
     if not_started > 0 {
-        lines.push(format!("interrupted: {not_started} cases not started; rerun to run them"));
+        lines.push(format!(
+            "interrupted: {not_started} cases not started; rerun to run them"
+        ));
     }
     Error::interrupted(lines.join("\n"))
 }

@@ -118,15 +118,24 @@ pub const DEFAULT_RECORD: [&str; 4] = ["d*_y", "d*_z", "bearing_*", "current_*"]
 
 /// `$CARGO_TARGET_DIR/fmu/fmi<v>/<model>.fmu`, else `target/fmu/...` under the working directory.
 pub fn default_fmu(version: u8, model: &str) -> PathBuf {
-    let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| PathBuf::from("target"));
-    target.join("fmu").join(format!("fmi{version}")).join(format!("{model}.fmu"))
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("target"));
+    target
+        .join("fmu")
+        .join(format!("fmi{version}"))
+        .join(format!("{model}.fmu"))
 }
 
 /// Parses a scenario or campaign file into complete cases, in file order.
 pub fn load(path: &Path) -> Result<Vec<Case>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::bad_input(format!("{}: cannot read ({e})", path.display())))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::bad_input(format!("{}: cannot read ({e})", path.display())))?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scenario".into());
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scenario".into());
     parse(&text, &base, &stem).map_err(|e| e.context(path.display()))
 }
 
@@ -150,9 +159,20 @@ pub fn parse(text: &str, base: &Path, stem: &str) -> Result<Vec<Case>> {
     }
     let mut cases = Vec::new();
     for (i, e) in entries.iter().enumerate() {
-        let case = merge(&defaults, e, base).map_err(|err| err.context(format!("scenario {}", e.name.as_deref().map(|n| format!("\"{n}\"")).unwrap_or_else(|| format!("#{}", i + 1)))))?;
+        let case = merge(&defaults, e, base).map_err(|err| {
+            err.context(format!(
+                "scenario {}",
+                e.name
+                    .as_deref()
+                    .map(|n| format!("\"{n}\""))
+                    .unwrap_or_else(|| format!("#{}", i + 1))
+            ))
+        })?;
         if cases.iter().any(|c: &Case| c.name == case.name) {
-            return Err(Error::bad_input(format!("scenario name \"{}\" is used twice", case.name)));
+            return Err(Error::bad_input(format!(
+                "scenario name \"{}\" is used twice",
+                case.name
+            )));
         }
         cases.push(case);
     }
@@ -161,19 +181,30 @@ pub fn parse(text: &str, base: &Path, stem: &str) -> Result<Vec<Case>> {
 
 fn valid_name(name: &str) -> bool {
     let mut chars = name.chars();
-    chars.next().is_some_and(|c| c.is_ascii_alphanumeric()) && chars.all(|c| c.is_ascii_alphanumeric() || "._-".contains(c))
+    chars.next().is_some_and(|c| c.is_ascii_alphanumeric())
+        && chars.all(|c| c.is_ascii_alphanumeric() || "._-".contains(c))
 }
 
 fn merge(d: &Entry, e: &Entry, base: &Path) -> Result<Case> {
-    let name = e.name.clone().ok_or_else(|| Error::bad_input("has no name"))?;
+    let name = e
+        .name
+        .clone()
+        .ok_or_else(|| Error::bad_input("has no name"))?;
     if !valid_name(&name) {
-        return Err(Error::bad_input(format!("name \"{name}\" must be letters, digits, '.', '_' or '-' (it names the output files)")));
+        return Err(Error::bad_input(format!(
+            "name \"{name}\" must be letters, digits, '.', '_' or '-' (it names the output files)"
+        )));
     }
     let fmi_version = e.fmi_version.or(d.fmi_version).unwrap_or(2);
     if !matches!(fmi_version, 2 | 3) {
-        return Err(Error::bad_input(format!("fmi_version = {fmi_version}: must be 2 or 3")));
+        return Err(Error::bad_input(format!(
+            "fmi_version = {fmi_version}: must be 2 or 3"
+        )));
     }
-    let fmu = |own: &Option<PathBuf>, def: &Option<PathBuf>, model: &str| match own.as_ref().or(def.as_ref()) {
+    let fmu = |own: &Option<PathBuf>, def: &Option<PathBuf>, model: &str| match own
+        .as_ref()
+        .or(def.as_ref())
+    {
         Some(p) if p.is_relative() => base.join(p),
         Some(p) => p.clone(),
         None => default_fmu(fmi_version, model),
@@ -192,10 +223,17 @@ fn merge(d: &Entry, e: &Entry, base: &Path) -> Result<Case> {
         step_s: e.step_s.or(d.step_s).unwrap_or(1e-4),
         seed: e.seed.or(d.seed).unwrap_or(1),
         ordering: e.ordering.or(d.ordering).unwrap_or(Ordering::GaussSeidel),
-        record: e.record.clone().or(d.record.clone()).unwrap_or_else(|| DEFAULT_RECORD.iter().map(|s| s.to_string()).collect()),
+        record: e
+            .record
+            .clone()
+            .or(d.record.clone())
+            .unwrap_or_else(|| DEFAULT_RECORD.iter().map(|s| s.to_string()).collect()),
         format: e.format.or(d.format).unwrap_or(Format::Both),
         decimation: e.decimation.or(d.decimation).unwrap_or(1),
-        mcap_compression: e.mcap_compression.or(d.mcap_compression).unwrap_or(Compression::Zstd),
+        mcap_compression: e
+            .mcap_compression
+            .or(d.mcap_compression)
+            .unwrap_or(Compression::Zstd),
         abort_above: e.abort_above.or(d.abort_above).unwrap_or(1e3),
         connections: e.connections.clone().or(d.connections.clone()),
         plant,
@@ -209,20 +247,32 @@ fn merge(d: &Entry, e: &Entry, base: &Path) -> Result<Case> {
 pub fn check(c: &Case) -> Result<()> {
     let positive = |v: f64| v.is_finite() && v > 0.0;
     if !positive(c.step_s) {
-        return Err(Error::bad_input(format!("step_s = {}: must be finite and > 0", c.step_s)));
+        return Err(Error::bad_input(format!(
+            "step_s = {}: must be finite and > 0",
+            c.step_s
+        )));
     }
     if !positive(c.duration_s) {
-        return Err(Error::bad_input(format!("duration_s = {}: must be finite and > 0", c.duration_s)));
+        return Err(Error::bad_input(format!(
+            "duration_s = {}: must be finite and > 0",
+            c.duration_s
+        )));
     }
     let n = (c.duration_s / c.step_s).round();
     if n < 1.0 || (n * c.step_s - c.duration_s).abs() > 1e-9 * c.duration_s || n > 1e13 {
-        return Err(Error::bad_input(format!("duration_s = {} is not a whole number of steps step_s = {}", c.duration_s, c.step_s)));
+        return Err(Error::bad_input(format!(
+            "duration_s = {} is not a whole number of steps step_s = {}",
+            c.duration_s, c.step_s
+        )));
     }
     if c.decimation == 0 {
         return Err(Error::bad_input("decimation = 0: must be >= 1"));
     }
     if !positive(c.abort_above) {
-        return Err(Error::bad_input(format!("abort_above = {}: must be finite and > 0", c.abort_above)));
+        return Err(Error::bad_input(format!(
+            "abort_above = {}: must be finite and > 0",
+            c.abort_above
+        )));
     }
     Ok(())
 }

@@ -45,7 +45,12 @@ fn ssv_name(case: &Case, role: Role) -> String {
 
 /// `resources/<file name>` of a role's FMU (prefixed if both share a name).
 fn fmu_entry(fmus: [&Fmu; 2], role: Role) -> String {
-    let name = |f: &Fmu| f.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "model.fmu".into());
+    let name = |f: &Fmu| {
+        f.path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "model.fmu".into())
+    };
     let (a, b) = (name(fmus[0]), name(fmus[1]));
     let own = name(fmus[role.index()]);
     if a == b {
@@ -71,7 +76,11 @@ fn connectors(role: Role, b: &Binding) -> Vec<(Variable, &'static str)> {
             add(&c.to.1, "input");
         }
     }
-    for c in b.columns.iter().filter(|c| c.role == role && c.var.causality == "output") {
+    for c in b
+        .columns
+        .iter()
+        .filter(|c| c.role == role && c.var.causality == "output")
+    {
         add(&c.var, "output");
     }
     for (v, _) in &b.params[role.index()] {
@@ -85,13 +94,26 @@ pub fn ssd(case: &Case, b: &Binding, fmus: [&Fmu; 2]) -> String {
     let e = |s: &str| escape(s).into_owned();
     let _ = writeln!(x, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>");
     let _ = writeln!(x, "<ssd:SystemStructureDescription xmlns:ssd=\"{SSD}\" xmlns:ssc=\"{SSC}\" xmlns:ssv=\"{SSV}\" version=\"1.0\" name=\"{}\" generationTool=\"cosim {}\">", e(&case.name), env!("CARGO_PKG_VERSION"));
-    let _ = writeln!(x, "  <ssd:System name=\"{}\" description=\"{}\">", e(&case.name), e(case.description.as_deref().unwrap_or("rotor-AMB closed loop")));
+    let _ = writeln!(
+        x,
+        "  <ssd:System name=\"{}\" description=\"{}\">",
+        e(&case.name),
+        e(case
+            .description
+            .as_deref()
+            .unwrap_or("rotor-AMB closed loop"))
+    );
     let _ = writeln!(x, "    <ssd:Elements>");
     for role in Role::BOTH {
         let _ = writeln!(x, "      <ssd:Component name=\"{}\" type=\"application/x-fmu-sharedlibrary\" source=\"{}\">", role.name(), e(&fmu_entry(fmus, role)));
         let _ = writeln!(x, "        <ssd:Connectors>");
         for (v, kind) in connectors(role, b) {
-            let _ = writeln!(x, "          <ssd:Connector name=\"{}\" kind=\"{kind}\"><ssc:{}/></ssd:Connector>", e(&v.name), ssc_type(&v));
+            let _ = writeln!(
+                x,
+                "          <ssd:Connector name=\"{}\" kind=\"{kind}\"><ssc:{}/></ssd:Connector>",
+                e(&v.name),
+                ssc_type(&v)
+            );
         }
         let _ = writeln!(x, "        </ssd:Connectors>");
         if !b.params[role.index()].is_empty() {
@@ -108,8 +130,15 @@ pub fn ssd(case: &Case, b: &Binding, fmus: [&Fmu; 2]) -> String {
     }
     let _ = writeln!(x, "    </ssd:Connections>");
     let _ = writeln!(x, "  </ssd:System>");
-    let ordering = serde_json::to_value(case.ordering).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
-    let _ = writeln!(x, "  <ssd:DefaultExperiment startTime=\"0\" stopTime=\"{:?}\">", case.duration_s);
+    let ordering = serde_json::to_value(case.ordering)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    let _ = writeln!(
+        x,
+        "  <ssd:DefaultExperiment startTime=\"0\" stopTime=\"{:?}\">",
+        case.duration_s
+    );
     let _ = writeln!(x, "    <ssd:Annotations>");
     let _ = writeln!(x, "      <ssc:Annotation type=\"org.rotor-amb.cosim\"><cosim:Experiment xmlns:cosim=\"urn:rotor-amb:cosim\" stepSize=\"{:?}\" ordering=\"{ordering}\" seed=\"{}\"/></ssc:Annotation>", case.step_s, case.seed);
     let _ = writeln!(x, "    </ssd:Annotations>");
@@ -121,10 +150,20 @@ pub fn ssd(case: &Case, b: &Binding, fmus: [&Fmu; 2]) -> String {
 pub fn ssv(case: &Case, params: &[(Variable, Value)]) -> String {
     let mut x = String::new();
     let _ = writeln!(x, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>");
-    let _ = writeln!(x, "<ssv:ParameterSet xmlns:ssv=\"{SSV}\" version=\"1.0\" name=\"{}\">", escape(case.name.as_str()));
+    let _ = writeln!(
+        x,
+        "<ssv:ParameterSet xmlns:ssv=\"{SSV}\" version=\"1.0\" name=\"{}\">",
+        escape(case.name.as_str())
+    );
     let _ = writeln!(x, "  <ssv:Parameters>");
     for (v, value) in params {
-        let _ = writeln!(x, "    <ssv:Parameter name=\"{}\"><ssv:{} value=\"{}\"/></ssv:Parameter>", escape(v.name.as_str()), ssc_type(v), value_text(*value));
+        let _ = writeln!(
+            x,
+            "    <ssv:Parameter name=\"{}\"><ssv:{} value=\"{}\"/></ssv:Parameter>",
+            escape(v.name.as_str()),
+            ssc_type(v),
+            value_text(*value)
+        );
     }
     let _ = writeln!(x, "  </ssv:Parameters>");
     let _ = writeln!(x, "</ssv:ParameterSet>");
@@ -139,18 +178,29 @@ pub fn write(out: &Path, case: &Case, b: &Binding, fmus: [&Fmu; 2]) -> Result<()
     let file = std::fs::File::create(out).map_err(|e| io(&e))?;
     let mut z = zip::ZipWriter::new(file);
     let deflate = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    let stored = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored).large_file(true);
+    let stored = SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Stored)
+        .large_file(true);
     let mut put = |name: &str, data: &[u8], opts: SimpleFileOptions| -> Result<()> {
         z.start_file(name, opts).map_err(|e| io(&e))?;
         z.write_all(data).map_err(|e| io(&e))
     };
-    put("SystemStructure.ssd", ssd(case, b, fmus).as_bytes(), deflate)?;
+    put(
+        "SystemStructure.ssd",
+        ssd(case, b, fmus).as_bytes(),
+        deflate,
+    )?;
     for role in Role::BOTH {
         let f = fmus[role.index()];
-        let bytes = std::fs::read(&f.path).map_err(|e| Error::bad_input(format!("{}: {e}", f.path.display())))?;
+        let bytes = std::fs::read(&f.path)
+            .map_err(|e| Error::bad_input(format!("{}: {e}", f.path.display())))?;
         put(&fmu_entry(fmus, role), &bytes, stored)?;
         if !b.params[role.index()].is_empty() {
-            put(&ssv_name(case, role), ssv(case, &b.params[role.index()]).as_bytes(), deflate)?;
+            put(
+                &ssv_name(case, role),
+                ssv(case, &b.params[role.index()]).as_bytes(),
+                deflate,
+            )?;
         }
     }
     z.finish().map_err(|e| io(&e))?;

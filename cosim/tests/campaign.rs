@@ -7,7 +7,10 @@ use std::path::Path;
 
 fn campaign(dir: &Path) -> std::path::PathBuf {
     // The FMU lines go under [defaults].
-    let mut text = format!("[defaults]\n{}duration_s = 0.002\nformat = \"csv\"\nrecord = [\"d2_y\"]\n", common::with_fmus(2, ""));
+    let mut text = format!(
+        "[defaults]\n{}duration_s = 0.002\nformat = \"csv\"\nrecord = [\"d2_y\"]\n",
+        common::with_fmus(2, "")
+    );
     for s in 1..=5 {
         text.push_str(&format!("\n[[scenario]]\nname = \"c{s}\"\nseed = {s}\n"));
     }
@@ -17,7 +20,14 @@ fn campaign(dir: &Path) -> std::path::PathBuf {
 }
 
 fn run(f: &Path, out: &Path, extra: &[&str]) -> String {
-    let mut args = vec!["run", f.to_str().unwrap(), "--out", out.to_str().unwrap(), "--jobs", "2"];
+    let mut args = vec![
+        "run",
+        f.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ];
     args.extend_from_slice(extra);
     let o = common::cosim(&args);
     assert!(o.status.success(), "{}", common::stderr(&o));
@@ -25,7 +35,11 @@ fn run(f: &Path, out: &Path, extra: &[&str]) -> String {
 }
 
 fn done(log: &str) -> Vec<String> {
-    let mut v: Vec<String> = log.lines().filter_map(|l| l.strip_prefix("done ")).map(|l| l.split(':').next().unwrap().to_string()).collect();
+    let mut v: Vec<String> = log
+        .lines()
+        .filter_map(|l| l.strip_prefix("done "))
+        .map(|l| l.split(':').next().unwrap().to_string())
+        .collect();
     v.sort();
     v
 }
@@ -47,15 +61,27 @@ fn complete_cases_are_skipped_and_incomplete_ones_rerun() {
     let out = dir.join("out");
     assert_eq!(done(&run(&f, &out, &[])).len(), 5);
     let again = run(&f, &out, &[]);
-    assert!(done(&again).is_empty() && again.matches("skip ").count() == 5, "{again}");
+    assert!(
+        done(&again).is_empty() && again.matches("skip ").count() == 5,
+        "{again}"
+    );
     // An interrupted case: its sidecar still says complete = false.
     let side = out.join("c2.json");
-    std::fs::write(&side, std::fs::read_to_string(&side).unwrap().replace("\"complete\": true", "\"complete\": false")).unwrap();
+    std::fs::write(
+        &side,
+        std::fs::read_to_string(&side)
+            .unwrap()
+            .replace("\"complete\": true", "\"complete\": false"),
+    )
+    .unwrap();
     // A case whose output file went missing.
     std::fs::remove_file(out.join("c4.csv")).unwrap();
     assert_eq!(done(&run(&f, &out, &[])), ["c2", "c4"]);
     // A changed scenario (here: the duration) is not complete either.
-    assert_eq!(done(&run(&f, &out, &["--duration", "0.001", "--only", "c5"])), ["c5"]);
+    assert_eq!(
+        done(&run(&f, &out, &["--duration", "0.001", "--only", "c5"])),
+        ["c5"]
+    );
     let (_, rows) = common::read_csv(&out.join("c5.csv"));
     assert_eq!(rows.len(), 11);
 }
@@ -71,7 +97,8 @@ fn defaults_apply_and_seeds_differ() {
     assert_eq!(h1, ["d2_y"]);
     assert_eq!(r1.len(), 21);
     assert_ne!(r1[20][1], r2[20][1], "different seeds, different noise");
-    let side: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("c2.json")).unwrap()).unwrap();
+    let side: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("c2.json")).unwrap()).unwrap();
     assert_eq!(side["parameters"]["plant"]["noise_seed"], 2);
     assert_eq!(side["scenario"]["duration_s"], 0.002);
 }
@@ -81,24 +108,51 @@ fn the_paper_campaign_is_valid_and_runs() {
     let o = common::cosim(&["list", "scenarios/paper.toml"]);
     assert!(o.status.success(), "{}", common::stderr(&o));
     let list = String::from_utf8_lossy(&o.stdout);
-    let names: Vec<&str> = list.lines().map(|l| l.split('\t').next().unwrap()).collect();
-    assert!(names.iter().filter(|n| n.starts_with("healthy-seed")).count() >= 3, "{list}");
+    let names: Vec<&str> = list
+        .lines()
+        .map(|l| l.split('\t').next().unwrap())
+        .collect();
+    assert!(
+        names
+            .iter()
+            .filter(|n| n.starts_with("healthy-seed"))
+            .count()
+            >= 3,
+        "{list}"
+    );
     for s in 1..=3 {
         for p in ["near-left", "centre", "near-right"] {
-            assert!(names.contains(&format!("paper-s{s}-{p}").as_str()), "{list}");
+            assert!(
+                names.contains(&format!("paper-s{s}-{p}").as_str()),
+                "{list}"
+            );
         }
     }
     // Every case binds to the FMUs and initialises (a 1 ms run of each).
     let _ = common::fmu(2, "RotorAmb");
     let dir = common::scratch("campaign-paper");
     let out = dir.join("out");
-    let o = common::cosim(&["run", "scenarios/paper.toml", "--out", out.to_str().unwrap(), "--duration", "0.001", "--format", "csv"]);
+    let o = common::cosim(&[
+        "run",
+        "scenarios/paper.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--duration",
+        "0.001",
+        "--format",
+        "csv",
+    ]);
     assert!(o.status.success(), "{}", common::stderr(&o));
-    let side: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("paper-s3-near-left.json")).unwrap()).unwrap();
+    let side: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("paper-s3-near-left.json")).unwrap(),
+    )
+    .unwrap();
     assert_eq!(side["fault"]["segment"], "s3");
     assert_eq!(side["fault"]["position"], "near-left");
     assert_eq!(side["parameters"]["plant"]["shaft_elements_s3"], 3);
-    let healthy: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("healthy-seed2.json")).unwrap()).unwrap();
+    let healthy: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("healthy-seed2.json")).unwrap())
+            .unwrap();
     assert!(healthy["fault"].is_null());
 }
 
@@ -129,7 +183,11 @@ fn run_and_signal(f: &Path, out: &Path, signal: i32) -> std::process::Output {
     let start = Instant::now();
     let mut first = 0;
     loop {
-        assert!(start.elapsed() < Duration::from_secs(60), "{} never grew", csv.display());
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "{} never grew",
+            csv.display()
+        );
         let n = size();
         if first == 0 {
             first = n;
@@ -163,17 +221,38 @@ fn a_run_stopped_by_sigint_is_left_incomplete_and_rerun() {
     let o = run_and_signal(&f, &out, libc::SIGINT);
     let err = common::stderr(&o);
     assert_eq!(o.status.code(), Some(130), "{err}");
-    assert!(err.contains("interrupted: case long left incomplete; rerun to redo it") && !err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("interrupted: case long left incomplete; rerun to redo it")
+            && !err.contains("panicked"),
+        "{err}"
+    );
     let side = sidecar(&out);
     assert_eq!(side["complete"], false);
-    assert!(side["error"].as_str().unwrap().starts_with("interrupted by SIGINT at t = "), "{side}");
+    assert!(
+        side["error"]
+            .as_str()
+            .unwrap()
+            .starts_with("interrupted by SIGINT at t = "),
+        "{side}"
+    );
     assert_eq!(status(&f, &out), "long\t6000000 steps\ttodo");
     // The rerun (shortened: the same case at 10 ms) redoes it.
-    let o = common::cosim(&["run", f.to_str().unwrap(), "--out", out.to_str().unwrap(), "--duration", "0.01"]);
+    let o = common::cosim(&[
+        "run",
+        f.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--duration",
+        "0.01",
+    ]);
     assert!(o.status.success(), "{}", common::stderr(&o));
     assert_eq!(done(&common::stderr(&o)), ["long"]);
     assert_eq!(sidecar(&out)["complete"], true);
-    assert_eq!(common::read_csv(&out.join("long.csv")).1.len(), 2, "t = 0 and t = 10 ms (decimation 100)");
+    assert_eq!(
+        common::read_csv(&out.join("long.csv")).1.len(),
+        2,
+        "t = 0 and t = 10 ms (decimation 100)"
+    );
 }
 
 #[cfg(unix)]

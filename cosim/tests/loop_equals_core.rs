@@ -42,7 +42,14 @@ fn spec() -> RotorSpec {
     s.noise.seed = 7;
     s.noise.sensor_noise_m2_s = 1e-14;
     s.shaft.elements_per_segment = [3, 1, 1];
-    s.fault = Some(FaultSpec { segment: Some(Segment::S1), position: Some(FaultPosition::NearLeft), start_m: None, length_m: 0.02, xi_s: 0.7, xi_b: 0.7 });
+    s.fault = Some(FaultSpec {
+        segment: Some(Segment::S1),
+        position: Some(FaultPosition::NearLeft),
+        start_m: None,
+        length_m: 0.02,
+        xi_s: 0.7,
+        xi_b: 0.7,
+    });
     s
 }
 
@@ -58,7 +65,12 @@ fn check(version: u8, ordering: &str, core_ordering: Ordering) {
     );
     let file = dir.join("eq.toml");
     std::fs::write(&file, common::with_fmus(version, &body)).unwrap();
-    let out = common::cosim(&["run", file.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+    let out = common::cosim(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
     assert!(out.status.success(), "{}", common::stderr(&out));
     let (header, rows) = common::read_csv(&dir.join("eq.csv"));
     assert_eq!(header, columns());
@@ -66,7 +78,9 @@ fn check(version: u8, ordering: &str, core_ordering: Ordering) {
 
     let sys = RotorAmbSystem::from_spec(&spec()).unwrap();
     let mut reference = sys.sampled_loop(Model::Full, core_ordering, h).unwrap();
-    let scale: Vec<f64> = (0..header.len()).map(|j| rows.iter().map(|r| r[j + 1].abs()).fold(0.0, f64::max)).collect();
+    let scale: Vec<f64> = (0..header.len())
+        .map(|j| rows.iter().map(|r| r[j + 1].abs()).fold(0.0, f64::max))
+        .collect();
     let mut identical = 0usize;
     for (k, row) in rows.iter().enumerate() {
         if k > 0 {
@@ -77,7 +91,11 @@ fn check(version: u8, ordering: &str, core_ordering: Ordering) {
             let got = row[j + 1];
             identical += usize::from(got == want);
             let tol = 1e-12 * scale[j].max(f64::MIN_POSITIVE);
-            assert!((got - want).abs() <= tol, "fmi{version} {ordering}: {} at step {k}: cosim {got:e}, rotor_core {want:e}", header[j]);
+            assert!(
+                (got - want).abs() <= tol,
+                "fmi{version} {ordering}: {} at step {k}: cosim {got:e}, rotor_core {want:e}",
+                header[j]
+            );
         }
     }
     let total = rows.len() * header.len();

@@ -66,7 +66,12 @@ enum Cmd {
 
 /// Table 3's ordered pairs (features.rs, y plane) on the indices above.
 pub fn table3_pairs() -> Vec<(usize, usize)> {
-    let (y, v, x1, x4) = (|i: usize| i - 1, |i: usize| 3 + i, |j: usize| 7 + j, |j: usize| 10 + j);
+    let (y, v, x1, x4) = (
+        |i: usize| i - 1,
+        |i: usize| 3 + i,
+        |j: usize| 7 + j,
+        |j: usize| 10 + j,
+    );
     vec![
         (y(2), y(1)),
         (y(1), v(1)),
@@ -121,20 +126,45 @@ fn generate(samples: usize, signals: usize, seed: u64) -> Vec<f64> {
 
 fn main() {
     match Args::parse().cmd {
-        Cmd::Write { path, samples, signals, seed } => {
+        Cmd::Write {
+            path,
+            samples,
+            signals,
+            seed,
+        } => {
             let d = generate(samples, signals, seed);
             let bytes: Vec<u8> = d.iter().flat_map(|v| v.to_le_bytes()).collect();
             std::fs::write(&path, bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         }
-        Cmd::Run { path, signals, max_lag, pairs, repeat, out } => {
+        Cmd::Run {
+            path,
+            signals,
+            max_lag,
+            pairs,
+            repeat,
+            out,
+        } => {
             let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            let data: Vec<f64> = bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
-            assert_eq!(data.len() % signals, 0, "record is not a whole number of rows");
+            let data: Vec<f64> = bytes
+                .chunks_exact(8)
+                .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+                .collect();
+            assert_eq!(
+                data.len() % signals,
+                0,
+                "record is not a whole number of rows"
+            );
             let pairs: Vec<(usize, usize)> = match pairs {
-                Pairs::All => (0..signals).flat_map(|a| (0..signals).map(move |b| (a, b))).collect(),
+                Pairs::All => (0..signals)
+                    .flat_map(|a| (0..signals).map(move |b| (a, b)))
+                    .collect(),
                 Pairs::Table3 => table3_pairs(),
             };
-            let options = CorrOptions { max_lag, remove_mean: true, estimator: Estimator::Unbiased };
+            let options = CorrOptions {
+                max_lag,
+                remove_mean: true,
+                estimator: Estimator::Unbiased,
+            };
             let mut times = Vec::new();
             let mut result = None;
             for _ in 0..repeat.max(1) {
@@ -149,7 +179,12 @@ fn main() {
             }
             let r = result.expect("one repeat");
             if let Some(out) = out {
-                let bytes: Vec<u8> = r.values.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
+                let bytes: Vec<u8> = r
+                    .values
+                    .iter()
+                    .flatten()
+                    .flat_map(|v| v.to_le_bytes())
+                    .collect();
                 std::fs::write(&out, bytes).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
             }
             let mut sorted = times.clone();

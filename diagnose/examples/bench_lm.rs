@@ -50,7 +50,10 @@ fn problem(runs: usize, lags: usize, ni: usize, seed: u64) -> Data {
         s ^= s << 17;
         (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
     };
-    let curve = |j: usize, tau: f64| (-(1.0 + 0.5 * j as f64) * tau).exp() * (std::f64::consts::TAU * (0.7 + 0.4 * j as f64) * tau + 0.3 * j as f64).cos();
+    let curve = |j: usize, tau: f64| {
+        (-(1.0 + 0.5 * j as f64) * tau).exp()
+            * (std::f64::consts::TAU * (0.7 + 0.4 * j as f64) * tau + 0.3 * j as f64).cos()
+    };
     let n = runs * lags;
     let mut raw_x = vec![vec![0.0; ni]; n];
     let mut raw_y = vec![0.0; n];
@@ -63,12 +66,18 @@ fn problem(runs: usize, lags: usize, ni: usize, seed: u64) -> Data {
                 raw_x[i][j] = gain[j] * curve(j, tau) + 0.004 * u();
             }
             // The output: a smooth nonlinear map of the inputs' curves.
-            raw_y[i] = gain[ni] * (curve(ni, tau) + 0.3 * curve(0, tau) * curve(1, tau)) + 0.004 * u();
+            raw_y[i] =
+                gain[ni] * (curve(ni, tau) + 0.3 * curve(0, tau) * curve(1, tau)) + 0.004 * u();
         }
     }
-    let xn: Vec<Normalizer> = (0..ni).map(|j| Normalizer::fit(raw_x.iter().map(|x| x[j]))).collect();
+    let xn: Vec<Normalizer> = (0..ni)
+        .map(|j| Normalizer::fit(raw_x.iter().map(|x| x[j])))
+        .collect();
     let yn = Normalizer::fit(raw_y.iter().copied());
-    Data { x: DMatrix::from_fn(n, ni, |i, j| xn[j].apply(raw_x[i][j])), y: DVector::from_fn(n, |i, _| yn.apply(raw_y[i])) }
+    Data {
+        x: DMatrix::from_fn(n, ni, |i, j| xn[j].apply(raw_x[i][j])),
+        y: DVector::from_fn(n, |i, _| yn.apply(raw_y[i])),
+    }
 }
 
 fn main() {
@@ -78,15 +87,33 @@ fn main() {
     let init = Mlp::init(&sizes, a.seed);
     std::fs::create_dir_all(&a.out).expect("output directory");
     diagnose::npy::write_npy(&a.out.join("x.npy"), &data.x).expect("x.npy");
-    diagnose::npy::write_npy(&a.out.join("y.npy"), &DMatrix::from_column_slice(data.len(), 1, data.y.as_slice())).expect("y.npy");
-    diagnose::npy::write_npy(&a.out.join("w0.npy"), &DMatrix::from_column_slice(init.weights.len(), 1, &init.weights)).expect("w0.npy");
-    let opts = LmOptions { max_iter: a.max_iter, ..LmOptions::default() };
+    diagnose::npy::write_npy(
+        &a.out.join("y.npy"),
+        &DMatrix::from_column_slice(data.len(), 1, data.y.as_slice()),
+    )
+    .expect("y.npy");
+    diagnose::npy::write_npy(
+        &a.out.join("w0.npy"),
+        &DMatrix::from_column_slice(init.weights.len(), 1, &init.weights),
+    )
+    .expect("w0.npy");
+    let opts = LmOptions {
+        max_iter: a.max_iter,
+        ..LmOptions::default()
+    };
     let mut repeats = Vec::new();
     for _ in 0..a.repeat.max(1) {
         let mut net = init.clone();
         let mut trace: Vec<(f64, f64, usize, usize)> = Vec::new();
         let t0 = Instant::now();
-        let fit = lm::train_observed(&mut net, &data, None, &opts, &mut |s: Step| trace.push((t0.elapsed().as_secs_f64(), s.train_mse, s.evaluations, s.iteration)));
+        let fit = lm::train_observed(&mut net, &data, None, &opts, &mut |s: Step| {
+            trace.push((
+                t0.elapsed().as_secs_f64(),
+                s.train_mse,
+                s.evaluations,
+                s.iteration,
+            ))
+        });
         let total = t0.elapsed().as_secs_f64();
         repeats.push(serde_json::json!({
             "total_s": total, "train_mse": fit.train_mse, "iterations": fit.iterations, "stop": fit.stop,

@@ -34,16 +34,27 @@ struct Job {
     group: &'static str,
 }
 
-fn simulate(job: &Job, duration: f64, fspec: &FeatureSpec, plan: &FeaturePlan) -> Result<RunFeatures, String> {
+fn simulate(
+    job: &Job,
+    duration: f64,
+    fspec: &FeatureSpec,
+    plan: &FeaturePlan,
+) -> Result<RunFeatures, String> {
     let mut s = job.spec.clone();
     s.noise.seed = job.seed;
     let sys = RotorAmbSystem::from_spec(&s).map_err(|e| e.to_string())?;
-    let mut lp = sys.sampled_loop(Model::Full, Ordering::GaussSeidel, H).map_err(|e| e.to_string())?;
+    let mut lp = sys
+        .sampled_loop(Model::Full, Ordering::GaussSeidel, H)
+        .map_err(|e| e.to_string())?;
     let cols = diagnose::synth::columns();
     let pick: Vec<usize> = plan
         .signals
         .iter()
-        .map(|sig| cols.iter().position(|c| c == sig || c.strip_prefix("controller.") == Some(sig.as_str())).ok_or(format!("no signal {sig}")))
+        .map(|sig| {
+            cols.iter()
+                .position(|c| c == sig || c.strip_prefix("controller.") == Some(sig.as_str()))
+                .ok_or(format!("no signal {sig}"))
+        })
         .collect::<Result<_, _>>()?;
     let mut corr = plan.correlator();
     let steps = (duration / H).round() as u64;
@@ -67,7 +78,11 @@ fn simulate(job: &Job, duration: f64, fspec: &FeatureSpec, plan: &FeaturePlan) -
 
 fn arg(name: &str, default: f64) -> f64 {
     let a: Vec<String> = std::env::args().collect();
-    a.iter().position(|x| x == name).and_then(|i| a.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(default)
+    a.iter()
+        .position(|x| x == name)
+        .and_then(|i| a.get(i + 1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
 }
 
 fn main() {
@@ -76,7 +91,15 @@ fn main() {
     let n_train = arg("--train", 12.0) as u64;
     let sweep_seeds = arg("--sweep-seeds", (seeds / 2).max(2) as f64) as u64;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let fspec = FeatureSpec { lags: 100, decimate: 4, skip_s: 1.0, remove_mean: true, estimator: Estimator::Unbiased, planes: Planes::Yz, networks: table3(Planes::Yz) };
+    let fspec = FeatureSpec {
+        lags: 100,
+        decimate: 4,
+        skip_s: 1.0,
+        remove_mean: true,
+        estimator: Estimator::Unbiased,
+        planes: Planes::Yz,
+        networks: table3(Planes::Yz),
+    };
     let plan = FeaturePlan::new(&fspec).expect("feature plan");
     let base = RotorSpec::default();
     // The paper's three meshes (3 elements in the faulted segment): each
@@ -85,53 +108,120 @@ fn main() {
     // detector learn one mesh and flag the others.
     let meshes: Vec<(Segment, RotorSpec)> = [Segment::S2, Segment::S1, Segment::S3]
         .into_iter()
-        .map(|segment| (segment, PaperCase { segment, position: rotor_core::spec::FaultPosition::Centre }.apply_healthy(&base)))
+        .map(|segment| {
+            (
+                segment,
+                PaperCase {
+                    segment,
+                    position: rotor_core::spec::FaultPosition::Centre,
+                }
+                .apply_healthy(&base),
+            )
+        })
         .collect();
     let mesh_of = |k: u64| &meshes[((k - 1) / 2 % 3) as usize];
-    let mut jobs: Vec<Job> = (1..=n_train).map(|k| Job { name: format!("train-{k}-mesh-{}", mesh_of(k).0.name()), spec: mesh_of(k).1.clone(), seed: k, truth: None, group: "train" }).collect();
+    let mut jobs: Vec<Job> = (1..=n_train)
+        .map(|k| Job {
+            name: format!("train-{k}-mesh-{}", mesh_of(k).0.name()),
+            spec: mesh_of(k).1.clone(),
+            seed: k,
+            truth: None,
+            group: "train",
+        })
+        .collect();
     for k in 0..seeds {
         let seed = 1000 + k;
         for (segment, spec) in &meshes {
-            jobs.push(Job { name: format!("healthy-mesh-{}-{seed}", segment.name()), spec: spec.clone(), seed, truth: None, group: "paper" });
+            jobs.push(Job {
+                name: format!("healthy-mesh-{}-{seed}", segment.name()),
+                spec: spec.clone(),
+                seed,
+                truth: None,
+                group: "paper",
+            });
         }
         for case in PaperCase::all() {
-            jobs.push(Job { name: format!("{case}-{seed}"), spec: case.apply(&base), seed, truth: Some((case, PaperCase::XI)), group: "paper" });
+            jobs.push(Job {
+                name: format!("{case}-{seed}"),
+                spec: case.apply(&base),
+                seed,
+                truth: Some((case, PaperCase::XI)),
+                group: "paper",
+            });
         }
     }
-    let sweep_cases: Vec<PaperCase> = ["paper-s1-near-left", "paper-s2-centre", "paper-s3-centre"].iter().map(|c| c.parse().expect("case")).collect();
+    let sweep_cases: Vec<PaperCase> = ["paper-s1-near-left", "paper-s2-centre", "paper-s3-centre"]
+        .iter()
+        .map(|c| c.parse().expect("case"))
+        .collect();
     let sweep_xi: Vec<f64> = std::env::args()
         .skip_while(|a| a != "--sweep-xi")
         .nth(1)
-        .map(|v| v.split(',').map(|x| x.parse().expect("--sweep-xi: comma-separated numbers")).collect())
+        .map(|v| {
+            v.split(',')
+                .map(|x| x.parse().expect("--sweep-xi: comma-separated numbers"))
+                .collect()
+        })
         .unwrap_or_else(|| vec![0.99, 0.98, 0.95, 0.9]);
     for &xi in &sweep_xi {
         for case in &sweep_cases {
             for k in 0..sweep_seeds {
                 let seed = 2000 + k;
                 let mut spec = case.apply(&base);
-                spec.fault = Some(FaultSpec { xi_s: xi, xi_b: xi, ..case.fault() });
-                jobs.push(Job { name: format!("{case}-xi{xi}-{seed}"), spec, seed, truth: Some((*case, xi)), group: "sweep" });
+                spec.fault = Some(FaultSpec {
+                    xi_s: xi,
+                    xi_b: xi,
+                    ..case.fault()
+                });
+                jobs.push(Job {
+                    name: format!("{case}-xi{xi}-{seed}"),
+                    spec,
+                    seed,
+                    truth: Some((*case, xi)),
+                    group: "sweep",
+                });
             }
         }
     }
-    eprintln!("study: {} runs of {duration} s on {threads} threads", jobs.len());
+    eprintln!(
+        "study: {} runs of {duration} s on {threads} threads",
+        jobs.len()
+    );
     let t0 = Instant::now();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let feats: Vec<RunFeatures> = parallel(&jobs, threads, |j| {
         let f = simulate(j, duration, &fspec, &plan).unwrap_or_else(|e| panic!("{}: {e}", j.name));
         let d = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
-        if d % 10 == 0 || d == jobs.len() {
-            eprintln!("  {d}/{} runs, {:.0} s", jobs.len(), t0.elapsed().as_secs_f64());
+        if d.is_multiple_of(10) || d == jobs.len() {
+            eprintln!(
+                "  {d}/{} runs, {:.0} s",
+                jobs.len(),
+                t0.elapsed().as_secs_f64()
+            );
         }
         f
     });
-    let train_feats: Vec<RunFeatures> = jobs.iter().zip(&feats).filter(|(j, _)| j.group == "train").map(|(_, f)| f.clone()).collect();
+    let train_feats: Vec<RunFeatures> = jobs
+        .iter()
+        .zip(&feats)
+        .filter(|(j, _)| j.group == "train")
+        .map(|(_, f)| f.clone())
+        .collect();
     let names: Vec<String> = train_feats.iter().map(|f| f.name.clone()).collect();
-    let opts = TrainOptions { threads, ..TrainOptions::default() };
+    let opts = TrainOptions {
+        threads,
+        ..TrainOptions::default()
+    };
     let model = train(&fspec, &train_feats, &names, &opts, Some(&base)).expect("training");
     let bank = bank_for(&model).expect("bank").expect("baseline");
-    let by_model = LocateOptions { method: Locate::Model, ..LocateOptions::default() };
-    let by_msd = LocateOptions { method: Locate::Msd, ..LocateOptions::default() };
+    let by_model = LocateOptions {
+        method: Locate::Model,
+        ..LocateOptions::default()
+    };
+    let by_msd = LocateOptions {
+        method: Locate::Msd,
+        ..LocateOptions::default()
+    };
     let mut rows = Vec::new();
     for (j, f) in jobs.iter().zip(&feats).filter(|(j, _)| j.group != "train") {
         let v = diagnose(&model, f, None, &by_model, Some(&bank)).expect("diagnose");

@@ -30,31 +30,59 @@ struct Args {
 }
 
 fn parse(s: &str) -> Result<(String, Segment, FaultPosition, f64), String> {
-    let (case, xi) = s.split_once(':').ok_or(format!("`{s}`: expected SEGMENT-POSITION:XI"))?;
-    let (seg, pos) = case.split_once('-').ok_or(format!("`{s}`: expected SEGMENT-POSITION"))?;
-    let segment = *Segment::ALL.iter().find(|x| x.name() == seg).ok_or(format!("`{seg}`: s1, s2 or s3"))?;
-    let position = *FaultPosition::ALL.iter().find(|x| x.name() == pos).ok_or(format!("`{pos}`: near-left, centre or near-right"))?;
+    let (case, xi) = s
+        .split_once(':')
+        .ok_or(format!("`{s}`: expected SEGMENT-POSITION:XI"))?;
+    let (seg, pos) = case
+        .split_once('-')
+        .ok_or(format!("`{s}`: expected SEGMENT-POSITION"))?;
+    let segment = *Segment::ALL
+        .iter()
+        .find(|x| x.name() == seg)
+        .ok_or(format!("`{seg}`: s1, s2 or s3"))?;
+    let position = *FaultPosition::ALL
+        .iter()
+        .find(|x| x.name() == pos)
+        .ok_or(format!("`{pos}`: near-left, centre or near-right"))?;
     let xi: f64 = xi.parse().map_err(|_| format!("`{xi}` is not a number"))?;
     Ok((format!("fault-{case}-xi{xi}"), segment, position, xi))
 }
 
 fn main() -> std::process::ExitCode {
     let a = Args::parse();
-    let mut cases: Vec<Case> = (1..=a.healthy).map(|s| Case::healthy(&format!("healthy-seed{s}"), s, a.duration)).collect();
+    let mut cases: Vec<Case> = (1..=a.healthy)
+        .map(|s| Case::healthy(&format!("healthy-seed{s}"), s, a.duration))
+        .collect();
     cases.push(Case::healthy("healthy-test", 100, a.duration));
     if a.paper {
-        for (name, seg) in [("healthy-test-mesh-s1", Segment::S1), ("healthy-test-mesh-s3", Segment::S3)] {
+        for (name, seg) in [
+            ("healthy-test-mesh-s1", Segment::S1),
+            ("healthy-test-mesh-s3", Segment::S3),
+        ] {
             let mut c = Case::healthy(name, 100, a.duration);
-            c.spec = rotor_core::spec::PaperCase { segment: seg, position: FaultPosition::Centre }.apply_healthy(&rotor_core::RotorSpec::default());
+            c.spec = rotor_core::spec::PaperCase {
+                segment: seg,
+                position: FaultPosition::Centre,
+            }
+            .apply_healthy(&rotor_core::RotorSpec::default());
             cases.push(c);
         }
         for pc in rotor_core::spec::PaperCase::all() {
-            cases.push(Case::fault(&pc.to_string(), pc.segment, pc.position, rotor_core::spec::PaperCase::XI, 100, a.duration));
+            cases.push(Case::fault(
+                &pc.to_string(),
+                pc.segment,
+                pc.position,
+                rotor_core::spec::PaperCase::XI,
+                100,
+                a.duration,
+            ));
         }
     }
     for f in &a.fault {
         match parse(f) {
-            Ok((name, seg, pos, xi)) => cases.push(Case::fault(&name, seg, pos, xi, 100, a.duration)),
+            Ok((name, seg, pos, xi)) => {
+                cases.push(Case::fault(&name, seg, pos, xi, 100, a.duration))
+            }
             Err(e) => {
                 eprintln!("synth: --fault {e}");
                 return std::process::ExitCode::from(2);
@@ -67,8 +95,20 @@ fn main() -> std::process::ExitCode {
     }
     // Two at a time (the machine's cores).
     let results: Vec<_> = std::thread::scope(|s| {
-        let chunks: Vec<_> = cases.chunks(cases.len().div_ceil(2).max(1)).map(|c| s.spawn(|| c.iter().map(|c| (c.name.clone(), c.write(&a.out))).collect::<Vec<_>>())).collect();
-        chunks.into_iter().flat_map(|h| h.join().unwrap_or_default()).collect()
+        let chunks: Vec<_> = cases
+            .chunks(cases.len().div_ceil(2).max(1))
+            .map(|c| {
+                s.spawn(|| {
+                    c.iter()
+                        .map(|c| (c.name.clone(), c.write(&a.out)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        chunks
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_default())
+            .collect()
     });
     let mut code = 0;
     for (name, r) in results {

@@ -57,17 +57,22 @@ impl RotorArgs {
 
     fn in_file(&self, e: RotorError) -> Error {
         match (&self.rotor, e) {
-            (Some(path), e @ RotorError::InvalidParameter { .. }) => Error::RotorFile { path: path.clone(), source: e },
+            (Some(path), e @ RotorError::InvalidParameter { .. }) => Error::RotorFile {
+                path: path.clone(),
+                source: e,
+            },
             (_, e) => Error::Rotor(e),
         }
     }
 
     /// Label of the rotor for reports.
     pub fn label(&self) -> String {
-        self.rotor.as_ref().map_or_else(|| "default rotor (rotors/default.toml)".to_string(), |p| p.display().to_string())
+        self.rotor.as_ref().map_or_else(
+            || "default rotor (rotors/default.toml)".to_string(),
+            |p| p.display().to_string(),
+        )
     }
 }
-
 
 /// Mechanical model, `--model full|reduced`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize)]
@@ -101,7 +106,10 @@ pub enum Bearings {
     /// The AMBs with their controller (closed loop, Eq. 15-16).
     Amb,
     /// Isotropic linear bearings at d1 and d4 instead of the AMBs.
-    Linear { stiffness_n_m: f64, damping_n_s_m: f64 },
+    Linear {
+        stiffness_n_m: f64,
+        damping_n_s_m: f64,
+    },
 }
 
 impl FromStr for Bearings {
@@ -132,7 +140,10 @@ impl Bearings {
     pub fn describe(&self) -> String {
         match self {
             Bearings::Amb => "AMBs with controller (closed loop)".into(),
-            Bearings::Linear { stiffness_n_m, damping_n_s_m } => {
+            Bearings::Linear {
+                stiffness_n_m,
+                damping_n_s_m,
+            } => {
                 format!("linear bearings K = {stiffness_n_m:e} N/m, C = {damping_n_s_m:e} N s/m at d1, d4 (no AMB, no controller)")
             }
         }
@@ -153,17 +164,25 @@ impl FromStr for SpeedRange {
     fn from_str(s: &str) -> std::result::Result<Self, String> {
         let parts: Vec<&str> = s.split(':').collect();
         let [from, to, n] = parts.as_slice() else {
-            return Err(format!("`{s}` is not FROM:TO:N (speeds in rad/s, N points), e.g. 0:500:101"));
+            return Err(format!(
+                "`{s}` is not FROM:TO:N (speeds in rad/s, N points), e.g. 0:500:101"
+            ));
         };
         let speed = |name: &str, v: &str| -> std::result::Result<f64, String> {
-            let x: f64 = v.trim().parse().map_err(|_| format!("{name} `{v}` is not a number"))?;
+            let x: f64 = v
+                .trim()
+                .parse()
+                .map_err(|_| format!("{name} `{v}` is not a number"))?;
             if !x.is_finite() || x < 0.0 {
                 return Err(format!("{name} = {x} rad/s must be finite and >= 0"));
             }
             Ok(x)
         };
         let (from, to) = (speed("FROM", from)?, speed("TO", to)?);
-        let n: usize = n.trim().parse().map_err(|_| format!("N `{n}` is not a positive integer"))?;
+        let n: usize = n
+            .trim()
+            .parse()
+            .map_err(|_| format!("N `{n}` is not a positive integer"))?;
         if n == 0 || n > 100_000 {
             return Err(format!("N = {n} must be in 1..=100000"));
         }
@@ -185,13 +204,18 @@ impl SpeedRange {
         if self.n == 1 {
             return vec![self.from];
         }
-        (0..self.n).map(|k| self.from + (self.to - self.from) * k as f64 / (self.n - 1) as f64).collect()
+        (0..self.n)
+            .map(|k| self.from + (self.to - self.from) * k as f64 / (self.n - 1) as f64)
+            .collect()
     }
 }
 
 /// A speed argument [rad/s]: finite and >= 0.
 pub fn parse_speed(s: &str) -> std::result::Result<f64, String> {
-    let x: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number"))?;
+    let x: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
     if !x.is_finite() || x < 0.0 {
         return Err(format!("{x} rad/s must be finite and >= 0"));
     }
@@ -215,19 +239,41 @@ pub struct StateModel {
 }
 
 /// The state model of the rotor at `speed` on the given bearings.
-pub fn state_model(sys: &RotorAmbSystem, bearings: Bearings, model: ModelArg, speed: f64) -> Result<StateModel> {
+pub fn state_model(
+    sys: &RotorAmbSystem,
+    bearings: Bearings,
+    model: ModelArg,
+    speed: f64,
+) -> Result<StateModel> {
     match bearings {
         Bearings::Amb => {
             let cl = sys.closed_loop(model.model(), speed)?;
             let n_mech = cl.plant.n_states();
-            Ok(StateModel { speed, n_mech, n_dof: n_mech / 2, b_force: cl.b_force.clone(), c_disc: cl.c_disc(), a: cl.a })
+            Ok(StateModel {
+                speed,
+                n_mech,
+                n_dof: n_mech / 2,
+                b_force: cl.b_force.clone(),
+                c_disc: cl.c_disc(),
+                a: cl.a,
+            })
         }
-        Bearings::Linear { stiffness_n_m, damping_n_s_m } => {
+        Bearings::Linear {
+            stiffness_n_m,
+            damping_n_s_m,
+        } => {
             let mech = sys.mechanical(model.model())?;
             let a = mech.state_matrix_with_linear_bearings(stiffness_n_m, damping_n_s_m, speed)?;
             // Same state [q; q'] as the AMB plant, so its input/output maps apply.
             let plant = sys.plant(model.model(), speed)?;
-            Ok(StateModel { speed, n_mech: a.nrows(), n_dof: mech.n_dof(), b_force: plant.b_force, c_disc: plant.c_disc, a })
+            Ok(StateModel {
+                speed,
+                n_mech: a.nrows(),
+                n_dof: mech.n_dof(),
+                b_force: plant.b_force,
+                c_disc: plant.c_disc,
+                a,
+            })
         }
     }
 }
@@ -299,25 +345,46 @@ impl ShapeBasis {
             rigid[(4 * i + 3, 3)] = -1.0;
         }
         let gram = rigid.transpose() * &mech.m * &rigid;
-        let gram_inv = gram.try_inverse().ok_or_else(|| RotorError::Numerical("rigid-body Gram matrix is singular".into()))?;
-        Ok(ShapeBasis { m: mech.m, k: mech.k, c: mech.c, g: mech.g, rigid, gram_inv, centre_m: 0.5 * (bearings[0] + bearings[1]), half_span_m: 0.5 * (bearings[1] - bearings[0]) })
+        let gram_inv = gram
+            .try_inverse()
+            .ok_or_else(|| RotorError::Numerical("rigid-body Gram matrix is singular".into()))?;
+        Ok(ShapeBasis {
+            m: mech.m,
+            k: mech.k,
+            c: mech.c,
+            g: mech.g,
+            rigid,
+            gram_inv,
+            centre_m: 0.5 * (bearings[0] + bearings[1]),
+            half_span_m: 0.5 * (bearings[1] - bearings[0]),
+        })
     }
 
     /// Bending share (see the type's doc) and the class of mode `q` with
     /// eigenvalue `lambda` at spin speed `speed` [rad/s].
-    pub fn classify(&self, q: &DVector<Complex<f64>>, lambda: Complex<f64>, speed: f64) -> (f64, Shape) {
+    pub fn classify(
+        &self,
+        q: &DVector<Complex<f64>>,
+        lambda: Complex<f64>,
+        speed: f64,
+    ) -> (f64, Shape) {
         let c = |m: &DMatrix<f64>| m.map(|v| Complex::new(v, 0.0));
         let mq = c(&self.m) * q;
         let dq = (c(&self.c) + c(&self.g) * Complex::new(speed, 0.0)) * q;
         let total = (-(lambda * lambda) * q.dotc(&mq) - lambda * q.dotc(&dq)).re;
         let strain = q.dotc(&(c(&self.k) * q)).re;
-        let share = if total > 0.0 { (strain / total).clamp(0.0, 1.0) } else { 1.0 };
+        let share = if total > 0.0 {
+            (strain / total).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
         let shape = if share >= 0.5 {
             Shape::Bending
         } else {
             let coef = c(&self.gram_inv) * (c(&self.rigid).adjoint() * &mq);
             let x = self.centre_m;
-            let translation = ((coef[0] + coef[1] * x).norm_sqr() + (coef[2] + coef[3] * x).norm_sqr()).sqrt();
+            let translation =
+                ((coef[0] + coef[1] * x).norm_sqr() + (coef[2] + coef[3] * x).norm_sqr()).sqrt();
             let tilt = (coef[1].norm_sqr() + coef[3].norm_sqr()).sqrt() * self.half_span_m;
             if translation >= tilt {
                 Shape::RigidCylindrical
@@ -370,11 +437,18 @@ pub fn whirl_name(w: Whirl) -> &'static str {
 
 /// All modes of `sm`, sorted by natural frequency, rotor modes classified.
 pub fn mode_reports(sm: &StateModel, basis: &ShapeBasis) -> Vec<ModeReport> {
-    modes(&sm.a, sm.n_mech, sm.n_dof).into_iter().map(|m| report(m, sm, basis)).collect()
+    modes(&sm.a, sm.n_mech, sm.n_dof)
+        .into_iter()
+        .map(|m| report(m, sm, basis))
+        .collect()
 }
 
 pub fn report(m: Mode, sm: &StateModel, basis: &ShapeBasis) -> ModeReport {
-    let kind = if m.rotor_participation > 0.5 { Kind::Rotor } else { Kind::Controller };
+    let kind = if m.rotor_participation > 0.5 {
+        Kind::Rotor
+    } else {
+        Kind::Controller
+    };
     let (bending_share, shape) = if kind == Kind::Rotor {
         let lambda = Complex::new(m.eigenvalue_re, m.eigenvalue_im);
         let q = mode_shape(&sm.a, lambda, sm.n_dof);
@@ -400,12 +474,14 @@ pub fn report(m: Mode, sm: &StateModel, basis: &ShapeBasis) -> ModeReport {
 
 /// Writes `text` to `out`, mapping the error to the stdout path.
 pub fn emit(out: &mut dyn std::io::Write, text: &str) -> Result<()> {
-    out.write_all(text.as_bytes()).map_err(|e| Error::io("<stdout>", e))
+    out.write_all(text.as_bytes())
+        .map_err(|e| Error::io("<stdout>", e))
 }
 
 /// Pretty JSON of `value` plus a newline.
 pub fn emit_json(out: &mut dyn std::io::Write, value: &serde_json::Value) -> Result<()> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| Error::io("<stdout>", std::io::Error::other(e)))?;
+    let text = serde_json::to_string_pretty(value)
+        .map_err(|e| Error::io("<stdout>", std::io::Error::other(e)))?;
     emit(out, &text)?;
     emit(out, "\n")
 }
@@ -414,7 +490,11 @@ pub fn emit_json(out: &mut dyn std::io::Write, value: &serde_json::Value) -> Res
 pub fn check_svg_path(path: &Path) -> Result<()> {
     match path.extension().and_then(|e| e.to_str()) {
         Some(e) if e.eq_ignore_ascii_case("svg") => Ok(()),
-        _ => Err(Error::arg("--plot", path.display(), "must be a file name ending in .svg (only SVG output is built in)")),
+        _ => Err(Error::arg(
+            "--plot",
+            path.display(),
+            "must be a file name ending in .svg (only SVG output is built in)",
+        )),
     }
 }
 

@@ -31,42 +31,8 @@ use serde::Serialize;
 
 use crate::corr::Estimator;
 use crate::error::{Error, Result};
-use crate::features::{FeatureSpec, NetworkDef, Planes, Term};
+use crate::features::{term, FeatureSpec, NetworkDef, Planes, Sig, Term};
 use crate::signature::oracle_features;
-
-fn names(plane: usize) -> (fn(usize) -> String, fn(usize) -> String, fn(usize, usize) -> String) {
-    if plane == 0 {
-        (|i| format!("d{i}_y"), |i| format!("d{i}_vy"), |i, j| format!("x_y{i}_{j}"))
-    } else {
-        (|i| format!("d{i}_z"), |i| format!("d{i}_vz"), |i, j| format!("x_z{i}_{j}"))
-    }
-}
-
-/// A signal of one plane: displacement, velocity or controller state.
-#[derive(Clone, Copy, PartialEq)]
-enum Sig {
-    Y(usize),
-    V(usize),
-    X(usize, usize),
-}
-
-impl Sig {
-    fn name(self, plane: usize) -> String {
-        let (y, v, x) = names(plane);
-        match self {
-            Sig::Y(i) => y(i),
-            Sig::V(i) => v(i),
-            Sig::X(i, j) => x(i, j),
-        }
-    }
-    fn label(self) -> String {
-        match self {
-            Sig::Y(i) => format!("y{i}"),
-            Sig::V(i) => format!("y{i}dot"),
-            Sig::X(i, j) => format!("x{i}{j}c"),
-        }
-    }
-}
 
 fn refs() -> Vec<Sig> {
     (1..=4).map(Sig::Y).chain((1..=4).map(Sig::V)).collect()
@@ -83,14 +49,25 @@ fn targets() -> Vec<Sig> {
 /// The correlations the equations need, as a feature set: `R_{a b}` for every
 /// reference `a` and target `b`, lags `0..=K+1` at every sample.
 pub fn feature_spec(lags: usize, planes: Planes, skip_s: f64) -> FeatureSpec {
-    let n_planes = if planes == Planes::Yz { 2 } else { 1 };
     let inputs: Vec<Term> = refs()
         .into_iter()
-        .flat_map(|a| targets().into_iter().map(move |b| (a, b)))
-        .map(|(a, b)| Term { label: format!("R_{}_{}", a.label(), b.label()), pairs: (0..n_planes).map(|p| (a.name(p), b.name(p))).collect() })
+        .flat_map(|a| targets().into_iter().map(move |b| term(a, b, planes)))
         .collect();
     let output = inputs[0].clone();
-    FeatureSpec { lags: lags + 2, decimate: 1, skip_s, remove_mean: true, estimator: Estimator::Unbiased, planes, networks: vec![NetworkDef { name: "compat".into(), node: 0, inputs, output }] }
+    FeatureSpec {
+        lags: lags + 2,
+        decimate: 1,
+        skip_s,
+        remove_mean: true,
+        estimator: Estimator::Unbiased,
+        planes,
+        networks: vec![NetworkDef {
+            name: "compat".into(),
+            node: 0,
+            inputs,
+            output,
+        }],
+    }
 }
 
 /// The estimated coefficients of one disc's equation.
@@ -113,12 +90,21 @@ pub fn estimate(x: &[f64], lags: usize, dt: f64) -> Result<Vec<Equation>> {
     let tg = targets();
     let nt = tg.len();
     if x.len() != refs().len() * nt * l {
-        return Err(Error::Diagnosis(format!("compatibility equations: {} correlation values, expected {}", x.len(), refs().len() * nt * l)));
+        return Err(Error::Diagnosis(format!(
+            "compatibility equations: {} correlation values, expected {}",
+            x.len(),
+            refs().len() * nt * l
+        )));
     }
-    let r = |a: usize, b: Sig, k: usize| x[(a * nt + tg.iter().position(|t| *t == b).expect("target")) * l + k];
+    let r = |a: usize, b: Sig, k: usize| {
+        x[(a * nt + tg.iter().position(|t| *t == b).expect("target")) * l + k]
+    };
     (1..=4)
         .map(|i| {
-            let mut cols: Vec<(String, Sig)> = (1..=4).map(|j| (format!("k_{i}{j}"), Sig::Y(j))).chain((1..=4).map(|j| (format!("c_{i}{j}"), Sig::V(j)))).collect();
+            let mut cols: Vec<(String, Sig)> = (1..=4)
+                .map(|j| (format!("k_{i}{j}"), Sig::Y(j)))
+                .chain((1..=4).map(|j| (format!("c_{i}{j}"), Sig::V(j))))
+                .collect();
             if i == 1 || i == 4 {
                 cols.extend((1..=3).map(|j| (format!("b_{i} c_y{i}{j}"), Sig::X(i, j))));
             }
@@ -135,13 +121,23 @@ pub fn estimate(x: &[f64], lags: usize, dt: f64) -> Result<Vec<Equation>> {
                     }
                 }
             }
-            let scale: Vec<f64> = (0..cols.len()).map(|c| m.column(c).amax().max(f64::MIN_POSITIVE)).collect();
+            let scale: Vec<f64> = (0..cols.len())
+                .map(|c| m.column(c).amax().max(f64::MIN_POSITIVE))
+                .collect();
             for (c, s) in scale.iter().enumerate() {
                 m.column_mut(c).scale_mut(1.0 / s);
             }
-            let sol = m.clone().svd(true, true).solve(&y, 1e-12).map_err(|e| Error::Diagnosis(format!("compatibility equation of disc {i}: {e}")))?;
+            let sol = m.clone().svd(true, true).solve(&y, 1e-12).map_err(|e| {
+                Error::Diagnosis(format!("compatibility equation of disc {i}: {e}"))
+            })?;
             let res = (&m * &sol - &y).norm() / y.norm().max(f64::MIN_POSITIVE);
-            Ok(Equation { equation: 22 + i, disc: i, names: cols.into_iter().map(|(n, _)| n).collect(), values: sol.iter().zip(&scale).map(|(v, s)| v / s).collect(), residual: res })
+            Ok(Equation {
+                equation: 22 + i,
+                disc: i,
+                names: cols.into_iter().map(|(n, _)| n).collect(),
+                values: sol.iter().zip(&scale).map(|(v, s)| v / s).collect(),
+                residual: res,
+            })
         })
         .collect()
 }
@@ -165,19 +161,49 @@ impl Sensitivity {
         let k0 = stiffness(&estimate(&oracle_features(&base, fs, dt)?, lags, dt)?);
         let mut per = Vec::new();
         for seg in Segment::ALL {
-            let (a, b) = (rotor.discs[seg.index()].position_m, rotor.discs[seg.index() + 1].position_m);
-            let f = FaultSpec { segment: None, position: None, start_m: Some(a + 0.005), length_m: b - a - 0.01, xi_s: 1.0 - Self::LOSS, xi_b: 1.0 - Self::LOSS };
-            let k = stiffness(&estimate(&oracle_features(&oracle_rotor(rotor, Some(f)), fs, dt)?, lags, dt)?);
+            let (a, b) = (
+                rotor.discs[seg.index()].position_m,
+                rotor.discs[seg.index() + 1].position_m,
+            );
+            let f = FaultSpec {
+                segment: None,
+                position: None,
+                start_m: Some(a + 0.005),
+                length_m: b - a - 0.01,
+                xi_s: 1.0 - Self::LOSS,
+                xi_b: 1.0 - Self::LOSS,
+            };
+            let k = stiffness(&estimate(
+                &oracle_features(&oracle_rotor(rotor, Some(f)), fs, dt)?,
+                lags,
+                dt,
+            )?);
             per.push(k.iter().zip(&k0).map(|(a, b)| a - b).collect());
         }
         let [s1, s2, s3]: [Vec<f64>; 3] = per.try_into().expect("three segments");
-        Ok(Sensitivity { per_segment: [s1, s2, s3] })
+        Ok(Sensitivity {
+            per_segment: [s1, s2, s3],
+        })
     }
 
     /// Oracle coefficient change of a given fault (the "true" change of a simulated run).
-    pub fn fault_change(rotor: &RotorSpec, fault: FaultSpec, fs: &FeatureSpec, lags: usize, dt: f64) -> Result<Vec<f64>> {
-        let k0 = stiffness(&estimate(&oracle_features(&oracle_rotor(rotor, None), fs, dt)?, lags, dt)?);
-        let k = stiffness(&estimate(&oracle_features(&oracle_rotor(rotor, Some(fault)), fs, dt)?, lags, dt)?);
+    pub fn fault_change(
+        rotor: &RotorSpec,
+        fault: FaultSpec,
+        fs: &FeatureSpec,
+        lags: usize,
+        dt: f64,
+    ) -> Result<Vec<f64>> {
+        let k0 = stiffness(&estimate(
+            &oracle_features(&oracle_rotor(rotor, None), fs, dt)?,
+            lags,
+            dt,
+        )?);
+        let k = stiffness(&estimate(
+            &oracle_features(&oracle_rotor(rotor, Some(fault)), fs, dt)?,
+            lags,
+            dt,
+        )?);
         Ok(k.iter().zip(&k0).map(|(a, b)| a - b).collect())
     }
 
@@ -189,9 +215,14 @@ impl Sensitivity {
         let j = DMatrix::from_fn(n, 3, |r, c| self.per_segment[c][r] * w[r] / Self::LOSS);
         let y = DVector::from_iterator(n, change.iter().zip(&w).map(|(d, w)| d * w));
         let jtj = j.transpose() * &j;
-        let Some(inv) = jtj.clone().try_inverse() else { return ([f64::NAN; 3], [f64::NAN; 3]) };
+        let Some(inv) = jtj.clone().try_inverse() else {
+            return ([f64::NAN; 3], [f64::NAN; 3]);
+        };
         let th = &inv * j.transpose() * y;
-        ([th[0], th[1], th[2]], [inv[(0, 0)].sqrt(), inv[(1, 1)].sqrt(), inv[(2, 2)].sqrt()])
+        (
+            [th[0], th[1], th[2]],
+            [inv[(0, 0)].sqrt(), inv[(1, 1)].sqrt(), inv[(2, 2)].sqrt()],
+        )
     }
 }
 

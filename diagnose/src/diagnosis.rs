@@ -66,7 +66,11 @@ pub struct LocateOptions {
 
 impl Default for LocateOptions {
     fn default() -> Self {
-        LocateOptions { method: Locate::Model, near_share: NEAR_SHARE, ambiguous: AMBIGUOUS }
+        LocateOptions {
+            method: Locate::Model,
+            near_share: NEAR_SHARE,
+            ambiguous: AMBIGUOUS,
+        }
     }
 }
 
@@ -124,8 +128,18 @@ impl Location {
     /// The same spot seen from the other side of an inner disc.
     pub fn mirrored(&self) -> Option<Location> {
         match (self.position, self.near_disc()) {
-            (Position::NearLeft, Some(d)) if d >= 2 => Some(Location { segment: d - 1, position: Position::NearRight, left_share: 1.0 - self.left_share, score: self.score }),
-            (Position::NearRight, Some(d)) if d <= 3 => Some(Location { segment: d, position: Position::NearLeft, left_share: 1.0 - self.left_share, score: self.score }),
+            (Position::NearLeft, Some(d)) if d >= 2 => Some(Location {
+                segment: d - 1,
+                position: Position::NearRight,
+                left_share: 1.0 - self.left_share,
+                score: self.score,
+            }),
+            (Position::NearRight, Some(d)) if d <= 3 => Some(Location {
+                segment: d,
+                position: Position::NearLeft,
+                left_share: 1.0 - self.left_share,
+                score: self.score,
+            }),
             _ => None,
         }
     }
@@ -172,18 +186,33 @@ pub struct Verdict {
 impl Verdict {
     pub fn summary(&self) -> String {
         match &self.location {
-            None => format!("healthy (no network above its threshold; p = {:.3})", self.p_value),
+            None => format!(
+                "healthy (no network above its threshold; p = {:.3})",
+                self.p_value
+            ),
             Some(l) => {
-                let mut s = format!("FAULT in {} (confidence {:.2}, p = {:.2e})", l.describe(), self.confidence, self.p_value);
+                let mut s = format!(
+                    "FAULT in {} (confidence {:.2}, p = {:.2e})",
+                    l.describe(),
+                    self.confidence,
+                    self.p_value
+                );
                 let model_based = self.method == Locate::Model && self.model_fit.is_some();
-                if let (true, Some(h)) = (model_based, self.model_fit.as_ref().and_then(|f| f.hypotheses.first())) {
+                if let (true, Some(h)) = (
+                    model_based,
+                    self.model_fit.as_ref().and_then(|f| f.hypotheses.first()),
+                ) {
                     s.push_str(&format!(", severity: xi ~ {:.2} over L_d = 0.02 m", h.xi));
                 }
                 if let Some(a) = &self.alternative {
                     if model_based {
                         s.push_str(&format!("; runner-up {}", a.describe()));
                     } else if l.mirrored().is_some() {
-                        s.push_str(&format!("; next to inner disc d{}, equally {}", l.near_disc().unwrap_or(0), a.describe()));
+                        s.push_str(&format!(
+                            "; next to inner disc d{}, equally {}",
+                            l.near_disc().unwrap_or(0),
+                            a.describe()
+                        ));
                     } else {
                         s.push_str(&format!("; also consistent with {}", a.describe()));
                     }
@@ -205,17 +234,33 @@ fn locate(d: &[f64], pair: usize, near_share: f64) -> Location {
     } else {
         Position::Centre
     };
-    Location { segment: pair + 1, position, left_share, score }
+    Location {
+        segment: pair + 1,
+        position,
+        left_share,
+        score,
+    }
 }
 
 /// The MSD of every network on one run's features.
 pub fn msds(model: &Model, run: &RunFeatures) -> Vec<f64> {
-    model.networks.iter().zip(&run.nets).map(|(net, s)| net.msd(s)).collect()
+    model
+        .networks
+        .iter()
+        .zip(&run.nets)
+        .map(|(net, s)| net.msd(s))
+        .collect()
 }
 
 /// The verdict on one run's features. `false_alarm` overrides the model's;
 /// `bank` (the oracle for the model's features) enables `--locate model`.
-pub fn diagnose(model: &Model, run: &RunFeatures, false_alarm: Option<f64>, lo: &LocateOptions, bank: Option<&Bank>) -> Result<Verdict> {
+pub fn diagnose(
+    model: &Model,
+    run: &RunFeatures,
+    false_alarm: Option<f64>,
+    lo: &LocateOptions,
+    bank: Option<&Bank>,
+) -> Result<Verdict> {
     let fit = match (bank, &model.signature) {
         (Some(b), Some(base)) => Some(signature::fit(b, base, &model.features, run)?),
         _ => None,
@@ -240,7 +285,13 @@ fn position_named(name: &str) -> Position {
 }
 
 /// The verdict on given MSDs (e.g. a training run's cross-validated ones).
-pub fn from_msds(model: &Model, msds: &[f64], false_alarm: Option<f64>, lo: &LocateOptions, fit: Option<ModelFit>) -> Verdict {
+pub fn from_msds(
+    model: &Model,
+    msds: &[f64],
+    false_alarm: Option<f64>,
+    lo: &LocateOptions,
+    fit: Option<ModelFit>,
+) -> Verdict {
     let alpha = false_alarm.unwrap_or(model.healthy.false_alarm);
     let nn = model.networks.len();
     // The model-based statistic is a fifth test when present (Bonferroni).
@@ -253,26 +304,53 @@ pub fn from_msds(model: &Model, msds: &[f64], false_alarm: Option<f64>, lo: &Loc
         .zip(msds)
         .map(|((net, st), &msd)| {
             let threshold = st.threshold(per);
-            NetResult { name: net.name.clone(), msd, healthy_msd: st.typical(), threshold, p_value: st.p_value(msd), alarm: msd > threshold }
+            NetResult {
+                name: net.name.clone(),
+                msd,
+                healthy_msd: st.typical(),
+                threshold,
+                p_value: st.p_value(msd),
+                alarm: msd > threshold,
+            }
         })
         .collect();
     let model_p = fit.as_ref().map_or(1.0, |f| f.p_value);
     let p_min = networks.iter().map(|n| n.p_value).fold(model_p, f64::min);
     let p_value = (tests as f64 * p_min).min(1.0);
     let faulty = networks.iter().any(|n| n.alarm) || model_p < per;
-    let mut verdict = Verdict { networks, faulty, false_alarm: alpha, p_value, location: None, alternative: None, confidence: 0.0, share: 0.0, msd_location: None, model_fit: fit, model_alarm: false, method: lo.method };
+    let mut verdict = Verdict {
+        networks,
+        faulty,
+        false_alarm: alpha,
+        p_value,
+        location: None,
+        alternative: None,
+        confidence: 0.0,
+        share: 0.0,
+        msd_location: None,
+        model_fit: fit,
+        model_alarm: false,
+        method: lo.method,
+    };
     verdict.model_alarm = model_p < per;
     if !faulty || nn < 2 {
         return verdict;
     }
-    let d: Vec<f64> = verdict.networks.iter().map(|n| (n.msd / n.healthy_msd - 1.0).max(0.0)).collect();
+    let d: Vec<f64> = verdict
+        .networks
+        .iter()
+        .map(|n| (n.msd / n.healthy_msd - 1.0).max(0.0))
+        .collect();
     let mut pairs: Vec<Location> = (0..nn - 1).map(|p| locate(&d, p, lo.near_share)).collect();
     pairs.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.segment.cmp(&b.segment)));
     let total: f64 = d.iter().sum();
     let best = pairs.remove(0);
     verdict.share = if total > 0.0 { best.score / total } else { 0.0 };
     verdict.confidence = (1.0 - p_value) * verdict.share;
-    verdict.alternative = pairs.into_iter().next().filter(|a| a.score >= lo.ambiguous * best.score);
+    verdict.alternative = pairs
+        .into_iter()
+        .next()
+        .filter(|a| a.score >= lo.ambiguous * best.score);
     if let Some(m) = best.mirrored() {
         verdict.confidence *= 0.5;
         verdict.alternative = Some(m);
@@ -292,7 +370,11 @@ pub fn from_msds(model: &Model, msds: &[f64], false_alarm: Option<f64>, lo: &Loc
             verdict.confidence = (1.0 - p_value) * best.probability;
             verdict.share = best.probability;
             // The runner-up when it keeps at least a tenth of the best's odds.
-            verdict.alternative = fit.hypotheses.get(1).filter(|h| h.probability >= 0.1 * best.probability).map(as_location);
+            verdict.alternative = fit
+                .hypotheses
+                .get(1)
+                .filter(|h| h.probability >= 0.1 * best.probability)
+                .map(as_location);
         }
     }
     verdict

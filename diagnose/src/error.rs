@@ -15,10 +15,17 @@ pub enum Error {
     Rotor(#[from] RotorError),
     /// A bad command-line argument.
     #[error("invalid argument `{arg}` = {value}: {reason}")]
-    Arg { arg: String, value: String, reason: String },
+    Arg {
+        arg: String,
+        value: String,
+        reason: String,
+    },
     /// Reading or writing a file (or stdout).
     #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     /// A data file (a run's CSV, sidecar or column map) is unusable.
     #[error("{path}: {message}")]
     Data { path: PathBuf, message: String },
@@ -35,19 +42,32 @@ pub enum Error {
 
 impl Error {
     pub fn io(path: impl AsRef<Path>, source: std::io::Error) -> Error {
-        Error::Io { path: path.as_ref().to_path_buf(), source }
+        Error::Io {
+            path: path.as_ref().to_path_buf(),
+            source,
+        }
     }
 
     pub fn data(path: impl AsRef<Path>, message: impl Into<String>) -> Error {
-        Error::Data { path: path.as_ref().to_path_buf(), message: message.into() }
+        Error::Data {
+            path: path.as_ref().to_path_buf(),
+            message: message.into(),
+        }
     }
 
     pub fn model(path: impl AsRef<Path>, message: impl Into<String>) -> Error {
-        Error::Model { path: path.as_ref().to_path_buf(), message: message.into() }
+        Error::Model {
+            path: path.as_ref().to_path_buf(),
+            message: message.into(),
+        }
     }
 
     pub fn arg(arg: &str, value: impl ToString, reason: impl Into<String>) -> Error {
-        Error::Arg { arg: arg.into(), value: value.to_string(), reason: reason.into() }
+        Error::Arg {
+            arg: arg.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
     }
 }
 

@@ -61,59 +61,115 @@ pub struct FeatureSpec {
     pub networks: Vec<NetworkDef>,
 }
 
-/// Signal names of one plane.
-struct Plane {
-    disp: fn(usize) -> String,
-    vel: fn(usize) -> String,
-    ctrl: fn(usize, usize) -> String,
+/// One plane of the (isotropic) rotor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Plane {
+    Y,
+    Z,
 }
 
-const PLANE_Y: Plane = Plane { disp: |i| format!("d{i}_y"), vel: |i| format!("d{i}_vy"), ctrl: |i, j| format!("x_y{i}_{j}") };
-const PLANE_Z: Plane = Plane { disp: |i| format!("d{i}_z"), vel: |i| format!("d{i}_vz"), ctrl: |i, j| format!("x_z{i}_{j}") };
+impl Plane {
+    fn letter(self) -> &'static str {
+        match self {
+            Plane::Y => "y",
+            Plane::Z => "z",
+        }
+    }
+}
 
-/// Symbolic signal of a node: displacement, velocity or controller state.
-#[derive(Clone, Copy)]
-enum S {
+impl Planes {
+    /// The planes whose correlations a feature averages.
+    pub fn planes(self) -> &'static [Plane] {
+        match self {
+            Planes::Y => &[Plane::Y],
+            Planes::Yz => &[Plane::Y, Plane::Z],
+        }
+    }
+}
+
+/// A signal of disc node `i`, named independently of the plane: its
+/// displacement, its velocity, or state `j` of the controller axis at it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sig {
     Y(usize),
     V(usize),
     X(usize, usize),
 }
 
-impl S {
-    fn name(self, p: &Plane) -> String {
+impl Sig {
+    /// The FMU variable of this signal in plane `p` (`d2_y`, `d2_vz`, `x_y1_3`).
+    pub fn name(self, p: Plane) -> String {
+        let q = p.letter();
         match self {
-            S::Y(i) => (p.disp)(i),
-            S::V(i) => (p.vel)(i),
-            S::X(i, j) => (p.ctrl)(i, j),
+            Sig::Y(i) => format!("d{i}_{q}"),
+            Sig::V(i) => format!("d{i}_v{q}"),
+            Sig::X(i, j) => format!("x_{q}{i}_{j}"),
         }
     }
 
-    fn label(self) -> String {
+    /// Paper notation: `y2`, `y2dot`, `x13c`.
+    pub fn label(self) -> String {
         match self {
-            S::Y(i) => format!("y{i}"),
-            S::V(i) => format!("y{i}dot"),
-            S::X(i, j) => format!("x{i}{j}c"),
+            Sig::Y(i) => format!("y{i}"),
+            Sig::V(i) => format!("y{i}dot"),
+            Sig::X(i, j) => format!("x{i}{j}c"),
         }
     }
 }
 
-fn term(a: S, b: S, planes: Planes) -> Term {
-    let ps: &[&Plane] = match planes {
-        Planes::Y => &[&PLANE_Y],
-        Planes::Yz => &[&PLANE_Y, &PLANE_Z],
-    };
-    Term { label: format!("R_{}_{}", a.label(), b.label()), pairs: ps.iter().map(|p| (a.name(p), b.name(p))).collect() }
+/// The feature `R_ab`, averaged over `planes`.
+pub fn term(a: Sig, b: Sig, planes: Planes) -> Term {
+    Term {
+        label: format!("R_{}_{}", a.label(), b.label()),
+        pairs: planes
+            .planes()
+            .iter()
+            .map(|&p| (a.name(p), b.name(p)))
+            .collect(),
+    }
 }
 
 /// Table 3, read as DESIGN-NOTES 6 says.
 pub fn table3(planes: Planes) -> Vec<NetworkDef> {
-    use S::{V, X, Y};
+    use Sig::{V, X, Y};
     let t = |a, b| term(a, b, planes);
     vec![
-        NetworkDef { name: "A1".into(), node: 1, inputs: vec![t(Y(2), Y(1)), t(Y(1), V(1)), t(X(1, 1), Y(1)), t(X(1, 2), Y(1)), t(X(1, 3), Y(1))], output: t(Y(1), Y(1)) },
-        NetworkDef { name: "A2".into(), node: 2, inputs: vec![t(Y(1), Y(2)), t(Y(3), Y(2)), t(Y(2), V(2)), t(V(2), V(2))], output: t(Y(2), Y(2)) },
-        NetworkDef { name: "A3".into(), node: 3, inputs: vec![t(Y(2), Y(3)), t(Y(4), Y(3)), t(Y(3), V(3)), t(V(3), V(3))], output: t(Y(3), Y(3)) },
-        NetworkDef { name: "A4".into(), node: 4, inputs: vec![t(Y(3), Y(4)), t(Y(4), V(4)), t(X(4, 1), Y(4)), t(X(4, 2), Y(4)), t(X(4, 3), Y(4))], output: t(Y(4), Y(4)) },
+        NetworkDef {
+            name: "A1".into(),
+            node: 1,
+            inputs: vec![
+                t(Y(2), Y(1)),
+                t(Y(1), V(1)),
+                t(X(1, 1), Y(1)),
+                t(X(1, 2), Y(1)),
+                t(X(1, 3), Y(1)),
+            ],
+            output: t(Y(1), Y(1)),
+        },
+        NetworkDef {
+            name: "A2".into(),
+            node: 2,
+            inputs: vec![t(Y(1), Y(2)), t(Y(3), Y(2)), t(Y(2), V(2)), t(V(2), V(2))],
+            output: t(Y(2), Y(2)),
+        },
+        NetworkDef {
+            name: "A3".into(),
+            node: 3,
+            inputs: vec![t(Y(2), Y(3)), t(Y(4), Y(3)), t(Y(3), V(3)), t(V(3), V(3))],
+            output: t(Y(3), Y(3)),
+        },
+        NetworkDef {
+            name: "A4".into(),
+            node: 4,
+            inputs: vec![
+                t(Y(3), Y(4)),
+                t(Y(4), V(4)),
+                t(X(4, 1), Y(4)),
+                t(X(4, 2), Y(4)),
+                t(X(4, 3), Y(4)),
+            ],
+            output: t(Y(4), Y(4)),
+        },
     ]
 }
 
@@ -148,7 +204,11 @@ impl FeatureSpec {
             return Err(Error::arg("--decimate", self.decimate, "must be >= 1"));
         }
         if !(self.skip_s.is_finite() && self.skip_s >= 0.0) {
-            return Err(Error::arg("--skip", self.skip_s, "must be finite and >= 0 [s]"));
+            return Err(Error::arg(
+                "--skip",
+                self.skip_s,
+                "must be finite and >= 0 [s]",
+            ));
         }
         Ok(())
     }
@@ -175,7 +235,15 @@ pub struct RunFeatures {
 
 /// Streams a run once and computes the correlations of `pairs`. A record
 /// with fewer than `min_samples` samples after the skip is refused.
-pub fn correlate_run(run: &Run, map: &ColumnMap, signals: &[String], pairs: &[(usize, usize)], options: CorrOptions, skip_s: f64, min_samples: usize) -> Result<(Correlations, TimeAxis)> {
+pub fn correlate_run(
+    run: &Run,
+    map: &ColumnMap,
+    signals: &[String],
+    pairs: &[(usize, usize)],
+    options: CorrOptions,
+    skip_s: f64,
+    min_samples: usize,
+) -> Result<(Correlations, TimeAxis)> {
     let mut corr = Correlator::new(signals.len(), pairs, options);
     let mut start: Option<f64> = None;
     let axis = run.read(map, signals, &mut |row| {
@@ -200,7 +268,9 @@ pub fn correlate_run(run: &Run, map: &ColumnMap, signals: &[String], pairs: &[(u
             ),
         ));
     }
-    let c = corr.finish().map_err(|e| Error::data(&run.path, e.to_string()))?;
+    let c = corr
+        .finish()
+        .map_err(|e| Error::data(&run.path, e.to_string()))?;
     Ok((c, axis))
 }
 
@@ -216,7 +286,11 @@ impl FeaturePlan {
     pub fn new(spec: &FeatureSpec) -> Result<FeaturePlan> {
         spec.check()?;
         let signals = spec.signals();
-        let index: BTreeMap<String, usize> = signals.iter().enumerate().map(|(i, s)| (s.clone(), i)).collect();
+        let index: BTreeMap<String, usize> = signals
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (s.clone(), i))
+            .collect();
         let mut pairs: Vec<(usize, usize)> = Vec::new();
         for net in &spec.networks {
             for t in net.inputs.iter().chain(std::iter::once(&net.output)) {
@@ -228,8 +302,17 @@ impl FeaturePlan {
                 }
             }
         }
-        let options = CorrOptions { max_lag: spec.max_lag(), remove_mean: spec.remove_mean, estimator: spec.estimator };
-        Ok(FeaturePlan { signals, index, pairs, options })
+        let options = CorrOptions {
+            max_lag: spec.max_lag(),
+            remove_mean: spec.remove_mean,
+            estimator: spec.estimator,
+        };
+        Ok(FeaturePlan {
+            signals,
+            index,
+            pairs,
+            options,
+        })
     }
 
     /// A fresh streaming correlator for the plan's signals (row order = `signals`).
@@ -238,26 +321,53 @@ impl FeaturePlan {
     }
 
     /// The networks' samples from finished correlations.
-    pub fn features(&self, spec: &FeatureSpec, c: &Correlations, name: &str, dt: f64) -> RunFeatures {
+    pub fn features(
+        &self,
+        spec: &FeatureSpec,
+        c: &Correlations,
+        name: &str,
+        dt: f64,
+    ) -> RunFeatures {
         let value = |t: &Term, k: usize| -> f64 {
-            let s: f64 = t.pairs.iter().map(|(a, b)| c.get(self.index[a], self.index[b]).expect("pair computed")[k * spec.decimate]).sum();
+            let s: f64 = t
+                .pairs
+                .iter()
+                .map(|(a, b)| {
+                    c.get(self.index[a], self.index[b]).expect("pair computed")[k * spec.decimate]
+                })
+                .sum();
             s / t.pairs.len() as f64
         };
         let nets = spec
             .networks
             .iter()
             .map(|net| NetSamples {
-                x: (0..spec.lags).map(|k| net.inputs.iter().map(|t| value(t, k)).collect()).collect(),
+                x: (0..spec.lags)
+                    .map(|k| net.inputs.iter().map(|t| value(t, k)).collect())
+                    .collect(),
                 y: (0..spec.lags).map(|k| value(&net.output, k)).collect(),
             })
             .collect();
-        RunFeatures { name: name.to_string(), dt, n: c.n, nets }
+        RunFeatures {
+            name: name.to_string(),
+            dt,
+            n: c.n,
+            nets,
+        }
     }
 }
 
 pub fn extract(run: &Run, map: &ColumnMap, spec: &FeatureSpec) -> Result<RunFeatures> {
     let plan = FeaturePlan::new(spec)?;
     // The networks see every lag: at least twice the largest lag of data.
-    let (c, axis) = correlate_run(run, map, &plan.signals, &plan.pairs, plan.options, spec.skip_s, 2 * (plan.options.max_lag + 1))?;
+    let (c, axis) = correlate_run(
+        run,
+        map,
+        &plan.signals,
+        &plan.pairs,
+        plan.options,
+        spec.skip_s,
+        2 * (plan.options.max_lag + 1),
+    )?;
     Ok(plan.features(spec, &c, &run.name, axis.dt))
 }

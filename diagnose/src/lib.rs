@@ -110,11 +110,14 @@ where
     };
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
-    let result = run(cli, &mut out).and_then(|()| out.flush().map_err(|e| Error::io("<stdout>", e)));
+    let result =
+        run(cli, &mut out).and_then(|()| out.flush().map_err(|e| Error::io("<stdout>", e)));
     match result {
         Ok(()) => ExitCode::SUCCESS,
         // A closed pipe (`diagnose ... | head`) is not an error worth a message.
-        Err(Error::Io { source, .. }) if source.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+        Err(Error::Io { source, .. }) if source.kind() == std::io::ErrorKind::BrokenPipe => {
+            ExitCode::SUCCESS
+        }
         Err(e) => {
             eprintln!("diagnose: error: {e}");
             ExitCode::from(2)

@@ -50,7 +50,11 @@ pub struct Network {
 impl Network {
     /// Network output for raw inputs, in normalized output units.
     pub fn predict_normalized(&self, x: &[f64]) -> f64 {
-        let z: Vec<f64> = x.iter().zip(&self.input_norm).map(|(v, n)| n.apply(*v)).collect();
+        let z: Vec<f64> = x
+            .iter()
+            .zip(&self.input_norm)
+            .map(|(v, n)| n.apply(*v))
+            .collect();
         self.mlp.forward(&z)
     }
 
@@ -58,7 +62,11 @@ impl Network {
     /// correlation, in units of the output's healthy standard deviation.
     pub fn msd(&self, s: &NetSamples) -> f64 {
         let n = s.y.len().max(1) as f64;
-        let ss: f64 = s.x.iter().zip(&s.y).map(|(x, y)| (self.predict_normalized(x) - self.output_norm.apply(*y)).powi(2)).sum();
+        let ss: f64 =
+            s.x.iter()
+                .zip(&s.y)
+                .map(|(x, y)| (self.predict_normalized(x) - self.output_norm.apply(*y)).powi(2))
+                .sum();
         (ss / n).sqrt()
     }
 }
@@ -94,8 +102,16 @@ impl MsdStats {
         let logs: Vec<f64> = v.iter().map(|x| x.max(1e-300).ln()).collect();
         let n = logs.len();
         let m = logs.iter().sum::<f64>() / n as f64;
-        let var = if n > 1 { logs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1) as f64 } else { 0.0 };
-        MsdStats { log_mean: m, log_sd: var.sqrt(), n }
+        let var = if n > 1 {
+            logs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1) as f64
+        } else {
+            0.0
+        };
+        MsdStats {
+            log_mean: m,
+            log_sd: var.sqrt(),
+            n,
+        }
     }
 
     /// Typical (geometric-mean) healthy MSD.
@@ -117,7 +133,10 @@ impl MsdStats {
 
     /// `P(healthy MSD > msd)` under the same model.
     pub fn p_value(&self, msd: f64) -> f64 {
-        stats::t_sf((msd.max(1e-300).ln() - self.log_mean) / self.scale(), (self.n - 1) as f64)
+        stats::t_sf(
+            (msd.max(1e-300).ln() - self.log_mean) / self.scale(),
+            (self.n - 1) as f64,
+        )
     }
 }
 
@@ -137,13 +156,22 @@ pub struct TrainingInfo {
 impl Model {
     pub fn load(path: &Path) -> Result<Model> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::model(path, format!("not JSON: {e}")))?;
+        let v: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| Error::model(path, format!("not JSON: {e}")))?;
         if v.get("format").and_then(|f| f.as_str()) != Some(FORMAT) {
             return Err(Error::model(path, format!("not a diagnose model (`format` must be \"{FORMAT}\"; write one with `diagnose train`)")));
         }
         match v.get("version").and_then(|f| f.as_u64()) {
             Some(x) if x == u64::from(VERSION) => {}
-            other => return Err(Error::model(path, format!("version {}: this diagnose reads version {VERSION}", other.map_or("missing".to_string(), |v| v.to_string())))),
+            other => {
+                return Err(Error::model(
+                    path,
+                    format!(
+                        "version {}: this diagnose reads version {VERSION}",
+                        other.map_or("missing".to_string(), |v| v.to_string())
+                    ),
+                ))
+            }
         }
         let m: Model = serde_json::from_value(v).map_err(|e| Error::model(path, e.to_string()))?;
         m.check().map_err(|msg| Error::model(path, msg))?;
@@ -151,11 +179,18 @@ impl Model {
     }
 
     fn check(&self) -> std::result::Result<(), String> {
-        if self.networks.len() != self.features.networks.len() || self.healthy.per_network.len() != self.networks.len() {
-            return Err("networks, feature definitions and healthy statistics disagree in number".into());
+        if self.networks.len() != self.features.networks.len()
+            || self.healthy.per_network.len() != self.networks.len()
+        {
+            return Err(
+                "networks, feature definitions and healthy statistics disagree in number".into(),
+            );
         }
         for (n, d) in self.networks.iter().zip(&self.features.networks) {
-            if n.input_norm.len() != d.inputs.len() || n.mlp.n_inputs() != d.inputs.len() || n.mlp.weights.len() != crate::nn::mlp::n_params(&n.mlp.sizes) {
+            if n.input_norm.len() != d.inputs.len()
+                || n.mlp.n_inputs() != d.inputs.len()
+                || n.mlp.weights.len() != crate::nn::mlp::n_params(&n.mlp.sizes)
+            {
                 return Err(format!("network {}: inconsistent sizes", n.name));
             }
         }
@@ -169,14 +204,22 @@ impl Model {
     }
 
     pub fn save(&self, path: &Path) -> Result<()> {
-        let text = serde_json::to_string_pretty(self).map_err(|e| Error::model(path, e.to_string()))? + "\n";
+        let text = serde_json::to_string_pretty(self)
+            .map_err(|e| Error::model(path, e.to_string()))?
+            + "\n";
         std::fs::write(path, text).map_err(|e| Error::io(path, e))
     }
 
     /// Refuses a run sampled at another rate than the training runs.
     pub fn check_dt(&self, run: &Path, dt: f64) -> Result<()> {
         if ((dt - self.dt_s) / self.dt_s).abs() > 1e-6 {
-            return Err(Error::data(run, format!("sampled every {dt:e} s, the model was trained on {:e} s (lags would differ)", self.dt_s)));
+            return Err(Error::data(
+                run,
+                format!(
+                    "sampled every {dt:e} s, the model was trained on {:e} s (lags would differ)",
+                    self.dt_s
+                ),
+            ));
         }
         Ok(())
     }

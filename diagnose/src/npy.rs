@@ -14,7 +14,11 @@ use crate::error::{Error, Result};
 
 /// The bytes of `m` as a `.npy` file.
 pub fn to_npy_bytes(m: &DMatrix<f64>) -> Vec<u8> {
-    let mut header = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': ({}, {}), }}", m.nrows(), m.ncols());
+    let mut header = format!(
+        "{{'descr': '<f8', 'fortran_order': False, 'shape': ({}, {}), }}",
+        m.nrows(),
+        m.ncols()
+    );
     // 6 magic + 2 version + 2 length + header + '\n' must be a multiple of 64.
     let unpadded = 10 + header.len() + 1;
     header.push_str(&" ".repeat((64 - unpadded % 64) % 64));
@@ -34,7 +38,8 @@ pub fn to_npy_bytes(m: &DMatrix<f64>) -> Vec<u8> {
 
 pub fn write_npy(path: &Path, m: &DMatrix<f64>) -> Result<()> {
     let mut f = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
-    f.write_all(&to_npy_bytes(m)).map_err(|e| Error::io(path, e))
+    f.write_all(&to_npy_bytes(m))
+        .map_err(|e| Error::io(path, e))
 }
 
 #[cfg(test)]

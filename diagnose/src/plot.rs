@@ -6,7 +6,10 @@ use crate::error::Error;
 
 /// Maps a plotters error to [`Error::Plot`] naming the file.
 pub fn err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> Error + '_ {
-    move |e| Error::Plot { path: path.to_path_buf(), message: e.to_string() }
+    move |e| Error::Plot {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 /// `[min, max]` of finite values, widened by `pad` (fraction) on each side,

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use rotor_core::RotorSpec;
 
 use crate::corr::Estimator;
-use crate::diagnosis::{Locate, LocateOptions};
 use crate::data::{runs_at, ColumnMap, Run};
+use crate::diagnosis::{Locate, LocateOptions};
 use crate::error::{Error, Result};
 use crate::features::{extract, table3, FeatureSpec, Planes, RunFeatures};
 use crate::training::parallel;
@@ -64,7 +64,14 @@ impl FeatureArgs {
         };
         spec.check()?;
         if spec.max_lag() > 1_000_000 {
-            return Err(Error::arg("--lags", self.lags, format!("(lags - 1) x decimate = {} samples is more than 1e6", spec.max_lag())));
+            return Err(Error::arg(
+                "--lags",
+                self.lags,
+                format!(
+                    "(lags - 1) x decimate = {} samples is more than 1e6",
+                    spec.max_lag()
+                ),
+            ));
         }
         Ok(spec)
     }
@@ -72,7 +79,9 @@ impl FeatureArgs {
 
 /// Threads for per-run work (the machine has 2 cores; more buys nothing).
 pub fn threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get()).min(4)
+    std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(4)
 }
 
 /// Runs named on the command line: files or directories of cases.
@@ -86,7 +95,9 @@ pub fn collect_runs(paths: &[PathBuf]) -> Result<Vec<Run>> {
 
 /// Features of every run, two at a time; the first error (in run order) wins.
 pub fn extract_all(runs: &[Run], map: &ColumnMap, spec: &FeatureSpec) -> Result<Vec<RunFeatures>> {
-    parallel(runs, threads(), |r| extract(r, map, spec)).into_iter().collect()
+    parallel(runs, threads(), |r| extract(r, map, spec))
+        .into_iter()
+        .collect()
 }
 
 pub fn path_string(p: &Path) -> String {
@@ -113,12 +124,24 @@ pub struct LocateArgs {
 impl LocateArgs {
     pub fn options(&self) -> Result<LocateOptions> {
         if !(self.near_share > 0.5 && self.near_share <= 1.0) {
-            return Err(Error::arg("--near-share", self.near_share, "must be in (0.5, 1]"));
+            return Err(Error::arg(
+                "--near-share",
+                self.near_share,
+                "must be in (0.5, 1]",
+            ));
         }
         if !(self.ambiguous > 0.0 && self.ambiguous <= 1.0) {
-            return Err(Error::arg("--ambiguous", self.ambiguous, "must be in (0, 1]"));
+            return Err(Error::arg(
+                "--ambiguous",
+                self.ambiguous,
+                "must be in (0, 1]",
+            ));
         }
-        Ok(LocateOptions { method: self.locate, near_share: self.near_share, ambiguous: self.ambiguous })
+        Ok(LocateOptions {
+            method: self.locate,
+            near_share: self.near_share,
+            ambiguous: self.ambiguous,
+        })
     }
 }
 
@@ -140,6 +163,11 @@ impl BaselineArgs {
         if self.no_baseline {
             return Ok(None);
         }
-        crate::common::RotorArgs { rotor: self.rotor.clone(), json: false }.spec().map(Some)
+        crate::common::RotorArgs {
+            rotor: self.rotor.clone(),
+            json: false,
+        }
+        .spec()
+        .map(Some)
     }
 }

@@ -52,7 +52,12 @@ const BARTLETT_HORIZON_S: f64 = 0.5;
 pub fn terms(spec: &FeatureSpec) -> Vec<(Term, usize, Option<usize>)> {
     let mut out: Vec<(Term, usize, Option<usize>)> = Vec::new();
     for (n, net) in spec.networks.iter().enumerate() {
-        let all = net.inputs.iter().enumerate().map(|(i, t)| (t, Some(i))).chain(std::iter::once((&net.output, None)));
+        let all = net
+            .inputs
+            .iter()
+            .enumerate()
+            .map(|(i, t)| (t, Some(i)))
+            .chain(std::iter::once((&net.output, None)));
         for (t, at) in all {
             if !out.iter().any(|(u, _, _)| u.label == t.label) {
                 out.push((t.clone(), n, at));
@@ -109,7 +114,12 @@ pub fn oracle_features(rotor: &RotorSpec, spec: &FeatureSpec, dt: f64) -> Result
 
 /// Oracle features of one rotor, and (if asked) the covariance of their
 /// estimates for one sample.
-fn oracle(rotor: &RotorSpec, spec: &FeatureSpec, dt: f64, with_cov: bool) -> Result<(Vec<f64>, Option<DMatrix<f64>>)> {
+fn oracle(
+    rotor: &RotorSpec,
+    spec: &FeatureSpec,
+    dt: f64,
+    with_cov: bool,
+) -> Result<(Vec<f64>, Option<DMatrix<f64>>)> {
     let sys = RotorAmbSystem::from_spec(rotor)?;
     let cl = sys.closed_loop(FeModel::Full, rotor.operation.speed_rad_s)?;
     let q = &cl.b_force * sys.noise_intensity() * cl.b_force.transpose();
@@ -120,22 +130,41 @@ fn oracle(rotor: &RotorSpec, spec: &FeatureSpec, dt: f64, with_cov: bool) -> Res
     let c_disc = cl.c_disc();
     let mut c = DMatrix::zeros(signals.len(), n);
     for (i, s) in signals.iter().enumerate() {
-        let row = signal_row(s, &c_disc, cl.plant.n_states(), n).ok_or_else(|| Error::Diagnosis(format!("model-based location: signal `{s}` has no counterpart in the rotor model")))?;
+        let row = signal_row(s, &c_disc, cl.plant.n_states(), n).ok_or_else(|| {
+            Error::Diagnosis(format!(
+                "model-based location: signal `{s}` has no counterpart in the rotor model"
+            ))
+        })?;
         for (j, v) in row.into_iter().enumerate() {
             c[(i, j)] = v;
         }
     }
-    let idx = |s: &str| signals.iter().position(|x| x == s).expect("term signal listed by FeatureSpec::signals");
+    let idx = |s: &str| {
+        signals
+            .iter()
+            .position(|x| x == s)
+            .expect("term signal listed by FeatureSpec::signals")
+    };
     let ts = terms(spec);
     // R(tau) = C P e^{A^T tau} C^T, tau >= 0 (DESIGN-NOTES 4).
     let r = output_correlations(&p, &cl.a, &c, spec.decimate as f64 * dt, spec.lags - 1);
     let mut values = Vec::with_capacity(ts.len() * spec.lags);
     for (t, _, _) in &ts {
         for rk in &r {
-            values.push(t.pairs.iter().map(|(a, b)| rk[(idx(a), idx(b))]).sum::<f64>() / t.pairs.len() as f64);
+            values.push(
+                t.pairs
+                    .iter()
+                    .map(|(a, b)| rk[(idx(a), idx(b))])
+                    .sum::<f64>()
+                    / t.pairs.len() as f64,
+            );
         }
     }
-    let cov = if with_cov { Some(feature_covariance(&cl.a, &p, &c, spec, dt, &ts, &idx)) } else { None };
+    let cov = if with_cov {
+        Some(feature_covariance(&cl.a, &p, &c, spec, dt, &ts, &idx))
+    } else {
+        None
+    };
     Ok((values, cov))
 }
 
@@ -143,7 +172,15 @@ fn oracle(rotor: &RotorSpec, spec: &FeatureSpec, dt: f64, with_cov: bool) -> Res
 /// samples), Gaussian processes (Bartlett 1946, via Isserlis):
 /// `cov(R_ab(k), R_cd(l)) = (1/n) sum_m [R_ac(m) R_bd(m + l - k) + R_ad(m + l + k) R_bc(m)]`,
 /// `m` over the correlation horizon; a term's planes are averaged.
-fn feature_covariance(a: &DMatrix<f64>, p: &DMatrix<f64>, c: &DMatrix<f64>, spec: &FeatureSpec, dt: f64, ts: &[(Term, usize, Option<usize>)], idx: &dyn Fn(&str) -> usize) -> DMatrix<f64> {
+fn feature_covariance(
+    a: &DMatrix<f64>,
+    p: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    spec: &FeatureSpec,
+    dt: f64,
+    ts: &[(Term, usize, Option<usize>)],
+    idx: &dyn Fn(&str) -> usize,
+) -> DMatrix<f64> {
     let l = spec.lags;
     let dd = spec.decimate as isize;
     let mh = (BARTLETT_HORIZON_S / dt).ceil() as isize;
@@ -152,7 +189,10 @@ fn feature_covariance(a: &DMatrix<f64>, p: &DMatrix<f64>, c: &DMatrix<f64>, spec
     // seq[x * ns + y][m + mt] = R_xy(m), m in [-mt, mt].
     let width = (2 * mt + 1) as usize;
     let mut seq = vec![vec![0.0; width]; ns * ns];
-    for (m, r) in output_correlations(p, a, c, dt, mt as usize).iter().enumerate() {
+    for (m, r) in output_correlations(p, a, c, dt, mt as usize)
+        .iter()
+        .enumerate()
+    {
         let m = m as isize;
         for x in 0..ns {
             for y in 0..ns {
@@ -161,7 +201,10 @@ fn feature_covariance(a: &DMatrix<f64>, p: &DMatrix<f64>, c: &DMatrix<f64>, spec
             }
         }
     }
-    let pairs: Vec<Vec<(usize, usize)>> = ts.iter().map(|(t, _, _)| t.pairs.iter().map(|(a, b)| (idx(a), idx(b))).collect()).collect();
+    let pairs: Vec<Vec<(usize, usize)>> = ts
+        .iter()
+        .map(|(t, _, _)| t.pairs.iter().map(|(a, b)| (idx(a), idx(b))).collect())
+        .collect();
     let nf = ts.len() * l;
     let mut cov = DMatrix::zeros(nf, nf);
     let nl = l as isize;
@@ -174,9 +217,15 @@ fn feature_covariance(a: &DMatrix<f64>, p: &DMatrix<f64>, c: &DMatrix<f64>, spec
                     // sum over m = -mh..=mh of R_x(m) R_y(m + shift): a dot
                     // product of two windows of the sequences (most of a
                     // bank's build, hence the vectorised one)
-                    let win = |x: usize, y: usize, shift: isize| &seq[x * ns + y][(mt - mh + shift) as usize..=(mt + mh + shift) as usize];
-                    let c1: Vec<f64> = (-(nl - 1)..nl).map(|j| rotor_core::linalg::dot(win(pa, pc, 0), win(pb, pd, j * dd))).collect();
-                    let c2: Vec<f64> = (0..2 * nl - 1).map(|i| rotor_core::linalg::dot(win(pa, pd, i * dd), win(pb, pc, 0))).collect();
+                    let win = |x: usize, y: usize, shift: isize| {
+                        &seq[x * ns + y][(mt - mh + shift) as usize..=(mt + mh + shift) as usize]
+                    };
+                    let c1: Vec<f64> = (-(nl - 1)..nl)
+                        .map(|j| rotor_core::linalg::dot(win(pa, pc, 0), win(pb, pd, j * dd)))
+                        .collect();
+                    let c2: Vec<f64> = (0..2 * nl - 1)
+                        .map(|i| rotor_core::linalg::dot(win(pa, pd, i * dd), win(pb, pc, 0)))
+                        .collect();
                     for k1 in 0..l {
                         for k2 in 0..l {
                             block[(k1, k2)] += c1[k2 + l - 1 - k1] + c2[k1 + k2];
@@ -187,7 +236,8 @@ fn feature_covariance(a: &DMatrix<f64>, p: &DMatrix<f64>, c: &DMatrix<f64>, spec
             block /= (pairs[t1].len() * pairs[t2].len()) as f64;
             cov.view_mut((t1 * l, t2 * l), (l, l)).copy_from(&block);
             if t2 != t1 {
-                cov.view_mut((t2 * l, t1 * l), (l, l)).copy_from(&block.transpose());
+                cov.view_mut((t2 * l, t1 * l), (l, l))
+                    .copy_from(&block.transpose());
             }
         }
     }
@@ -231,7 +281,11 @@ impl Bank {
             let mut s = base.clone();
             s.fault = Some(case.fault());
             let (v, _) = oracle(&s, spec, dt, false)?;
-            candidates.push(Candidate { segment: case.segment, position: case.position, delta: v.iter().zip(&healthy).map(|(a, b)| a - b).collect() });
+            candidates.push(Candidate {
+                segment: case.segment,
+                position: case.position,
+                delta: v.iter().zip(&healthy).map(|(a, b)| a - b).collect(),
+            });
         }
         // The features are nearly dependent (neighbouring lags, the same modes
         // in every signal): the smallest ridge that factors, from 1e-8.
@@ -247,12 +301,28 @@ impl Bank {
             }
             ridge *= 10.0;
             if ridge > 1.0 {
-                return Err(Error::Diagnosis("model-based location: the feature covariance does not factor".into()));
+                return Err(Error::Diagnosis(
+                    "model-based location: the feature covariance does not factor".into(),
+                ));
             }
         };
-        let g: Vec<DVector<f64>> = candidates.iter().map(|c| chol.solve(&DVector::from_column_slice(&c.delta))).collect();
-        let b = candidates.iter().zip(&g).map(|(c, g)| DVector::from_column_slice(&c.delta).dot(g)).collect();
-        Ok(Bank { healthy, candidates, chol, g, b, ridge })
+        let g: Vec<DVector<f64>> = candidates
+            .iter()
+            .map(|c| chol.solve(&DVector::from_column_slice(&c.delta)))
+            .collect();
+        let b = candidates
+            .iter()
+            .zip(&g)
+            .map(|(c, g)| DVector::from_column_slice(&c.delta).dot(g))
+            .collect();
+        Ok(Bank {
+            healthy,
+            candidates,
+            chol,
+            g,
+            b,
+            ridge,
+        })
     }
 
     pub fn n_features(&self) -> usize {
@@ -283,20 +353,35 @@ pub struct Baseline {
 impl Baseline {
     /// The mean of the healthy runs, and `kappa`: the mean leave-one-out
     /// `J_0` per feature (1 if the oracle's covariance is the truth).
-    pub fn from_runs(rotor: &RotorSpec, spec: &FeatureSpec, bank: &Bank, runs: &[RunFeatures]) -> Baseline {
+    pub fn from_runs(
+        rotor: &RotorSpec,
+        spec: &FeatureSpec,
+        bank: &Bank,
+        runs: &[RunFeatures],
+    ) -> Baseline {
         let vs: Vec<Vec<f64>> = runs.iter().map(|r| run_vector(spec, r)).collect();
         let m = vs.len();
         let nf = bank.n_features();
-        let mean: Vec<f64> = (0..nf).map(|f| vs.iter().map(|v| v[f]).sum::<f64>() / m as f64).collect();
+        let mean: Vec<f64> = (0..nf)
+            .map(|f| vs.iter().map(|v| v[f]).sum::<f64>() / m as f64)
+            .collect();
         let j0: Vec<f64> = (0..m)
             .map(|i| {
-                let d: Vec<f64> = (0..nf).map(|f| vs[i][f] - (mean[f] * m as f64 - vs[i][f]) / (m - 1) as f64).collect();
+                let d: Vec<f64> = (0..nf)
+                    .map(|f| vs[i][f] - (mean[f] * m as f64 - vs[i][f]) / (m - 1) as f64)
+                    .collect();
                 let w = runs[i].n as f64 / (1.0 + 1.0 / (m - 1) as f64);
                 w * bank.project(&d).0
             })
             .collect();
         let kappa = (j0.iter().sum::<f64>() / m as f64 / nf as f64).max(1.0);
-        Baseline { rotor: rotor.clone(), mean, runs: m, j0, kappa }
+        Baseline {
+            rotor: rotor.clone(),
+            mean,
+            runs: m,
+            j0,
+            kappa,
+        }
     }
 }
 
@@ -329,14 +414,23 @@ pub struct ModelFit {
     pub hypotheses: Vec<Hypothesis>,
 }
 
-pub fn fit(bank: &Bank, base: &Baseline, spec: &FeatureSpec, run: &RunFeatures) -> Result<ModelFit> {
+pub fn fit(
+    bank: &Bank,
+    base: &Baseline,
+    spec: &FeatureSpec,
+    run: &RunFeatures,
+) -> Result<ModelFit> {
     fit_vector(bank, base, &run_vector(spec, run), run.n)
 }
 
 /// [`fit`] on a feature vector ([`run_vector`] order) estimated from `n` samples.
 pub fn fit_vector(bank: &Bank, base: &Baseline, x: &[f64], n: usize) -> Result<ModelFit> {
     if x.len() != base.mean.len() || x.len() != bank.n_features() {
-        return Err(Error::Diagnosis(format!("model-based location: {} features in the run, {} in the model", x.len(), base.mean.len())));
+        return Err(Error::Diagnosis(format!(
+            "model-based location: {} features in the run, {} in the model",
+            x.len(),
+            base.mean.len()
+        )));
     }
     // Covariance of d = x - mean: Sigma1 (1 + 1/m) kappa / n.
     let w = n as f64 / ((1.0 + 1.0 / base.runs.max(1) as f64) * base.kappa);
@@ -352,7 +446,14 @@ pub fn fit_vector(bank: &Bank, base: &Baseline, x: &[f64], n: usize) -> Result<M
             let (a, b) = (w * gd, w * b);
             let s = if b > 0.0 { (a / b).max(0.0) } else { 0.0 };
             let misfit = misfit_healthy - s * (2.0 * a - s * b);
-            Hypothesis { segment: c.segment.index() + 1, position: c.position.name(), scale: s, xi: 1.0 / (1.0 + s * k_xi), misfit, probability: 0.0 }
+            Hypothesis {
+                segment: c.segment.index() + 1,
+                position: c.position.name(),
+                scale: s,
+                xi: 1.0 / (1.0 + s * k_xi),
+                misfit,
+                probability: 0.0,
+            }
         })
         .collect();
     hyps.sort_by(|a, b| a.misfit.total_cmp(&b.misfit));
@@ -363,5 +464,12 @@ pub fn fit_vector(bank: &Bank, base: &Baseline, x: &[f64], n: usize) -> Result<M
     }
     let statistic = (misfit_healthy - jmin).max(0.0);
     let p_value = (hyps.len() as f64 * crate::stats::t_sf(statistic.sqrt(), 1e12)).min(1.0);
-    Ok(ModelFit { misfit_healthy, statistic, p_value, kappa: base.kappa, features: x.len(), hypotheses: hyps })
+    Ok(ModelFit {
+        misfit_healthy,
+        statistic,
+        p_value,
+        kappa: base.kappa,
+        features: x.len(),
+        hypotheses: hyps,
+    })
 }

@@ -36,7 +36,8 @@ pub fn inc_beta(a: f64, b: f64, x: f64) -> f64 {
     if x >= 1.0 {
         return 1.0;
     }
-    let front = (ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln()).exp();
+    let front =
+        (ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln()).exp();
     if x > (a + 1.0) / (a + b + 2.0) {
         return 1.0 - inc_beta(b, a, 1.0 - x);
     }
@@ -49,7 +50,10 @@ pub fn inc_beta(a: f64, b: f64, x: f64) -> f64 {
     let mut f = d;
     for m in 1..500 {
         let m = m as f64;
-        for num in [m * (b - m) * x / ((a + 2.0 * m - 1.0) * (a + 2.0 * m)), -(a + m) * (a + b + m) * x / ((a + 2.0 * m) * (a + 2.0 * m + 1.0))] {
+        for num in [
+            m * (b - m) * x / ((a + 2.0 * m - 1.0) * (a + 2.0 * m)),
+            -(a + m) * (a + b + m) * x / ((a + 2.0 * m) * (a + 2.0 * m + 1.0)),
+        ] {
             d = 1.0 + num * d;
             if d.abs() < tiny {
                 d = tiny;
@@ -107,9 +111,17 @@ mod tests {
     #[test]
     fn matches_scipy() {
         // scipy.stats.t.ppf / t.sf
-        for (p, nu, want) in [(0.99, 4.0, 3.746_947_387_979_196), (0.9875, 4.0, 3.495_405_932_516_441_7), (0.975, 2.0, 4.302_652_729_749_462), (0.95, 30.0, 1.697_260_886_593_957)] {
+        for (p, nu, want) in [
+            (0.99, 4.0, 3.746_947_387_979_196),
+            (0.9875, 4.0, 3.495_405_932_516_441_7),
+            (0.975, 2.0, 4.302_652_729_749_462),
+            (0.95, 30.0, 1.697_260_886_593_957),
+        ] {
             let q = t_quantile(p, nu);
-            assert!((q - want).abs() < 1e-9, "t.ppf({p}, {nu}) = {q}, scipy {want}");
+            assert!(
+                (q - want).abs() < 1e-9,
+                "t.ppf({p}, {nu}) = {q}, scipy {want}"
+            );
         }
         assert!((t_sf(2.0, 5.0) - 0.050_969_739_414_929_174).abs() < 1e-12);
         assert!((ln_gamma(10.0) - 362_880f64.ln()).abs() < 1e-12);

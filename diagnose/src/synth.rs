@@ -48,14 +48,43 @@ pub struct Case {
 impl Case {
     /// A healthy run on the paper's s2 mesh twin of `fault` (same mesh as the faulty run).
     pub fn healthy(name: &str, seed: u64, duration_s: f64) -> Case {
-        Case { name: name.into(), spec: PaperCase { segment: Segment::S2, position: FaultPosition::Centre }.apply_healthy(&RotorSpec::default()), seed, duration_s, step_s: 1e-4, decimation: 2 }
+        Case {
+            name: name.into(),
+            spec: PaperCase {
+                segment: Segment::S2,
+                position: FaultPosition::Centre,
+            }
+            .apply_healthy(&RotorSpec::default()),
+            seed,
+            duration_s,
+            step_s: 1e-4,
+            decimation: 2,
+        }
     }
 
     /// A fault in `segment` at `position` with xi_s = xi_b = `xi`, L_d = 0.02 m, on the paper's mesh.
-    pub fn fault(name: &str, segment: Segment, position: FaultPosition, xi: f64, seed: u64, duration_s: f64) -> Case {
+    pub fn fault(
+        name: &str,
+        segment: Segment,
+        position: FaultPosition,
+        xi: f64,
+        seed: u64,
+        duration_s: f64,
+    ) -> Case {
         let mut spec = PaperCase { segment, position }.apply(&RotorSpec::default());
-        spec.fault = Some(FaultSpec { xi_s: xi, xi_b: xi, ..PaperCase { segment, position }.fault() });
-        Case { name: name.into(), spec, seed, duration_s, step_s: 1e-4, decimation: 2 }
+        spec.fault = Some(FaultSpec {
+            xi_s: xi,
+            xi_b: xi,
+            ..PaperCase { segment, position }.fault()
+        });
+        Case {
+            name: name.into(),
+            spec,
+            seed,
+            duration_s,
+            step_s: 1e-4,
+            decimation: 2,
+        }
     }
 
     /// Simulates and writes `<dir>/<name>.csv` and `<dir>/<name>.json`.
@@ -87,20 +116,27 @@ impl Case {
                 let _ = write!(line, ",{v}");
             }
             line.push('\n');
-            w.write_all(line.as_bytes()).map_err(|e| Error::io(&path, e))?;
+            w.write_all(line.as_bytes())
+                .map_err(|e| Error::io(&path, e))?;
             line.clear();
         }
-        w.write_all(line.as_bytes()).and_then(|()| w.flush()).map_err(|e| Error::io(&path, e))?;
-        let fault = spec.fault.as_ref().filter(|f| f.xi_s != 1.0 || f.xi_b != 1.0).map(|f| {
-            json!({
-                "segment": f.segment.map(|s| s.name()),
-                "position": f.position.map(|p| p.name()),
-                "start_m": f.start_m,
-                "length_m": f.length_m,
-                "xi_s": f.xi_s,
-                "xi_b": f.xi_b,
-            })
-        });
+        w.write_all(line.as_bytes())
+            .and_then(|()| w.flush())
+            .map_err(|e| Error::io(&path, e))?;
+        let fault = spec
+            .fault
+            .as_ref()
+            .filter(|f| f.xi_s != 1.0 || f.xi_b != 1.0)
+            .map(|f| {
+                json!({
+                    "segment": f.segment.map(|s| s.name()),
+                    "position": f.position.map(|p| p.name()),
+                    "start_m": f.start_m,
+                    "length_m": f.length_m,
+                    "xi_s": f.xi_s,
+                    "xi_b": f.xi_b,
+                })
+            });
         let side = json!({
             "complete": true,
             "name": self.name,
@@ -112,7 +148,11 @@ impl Case {
             "fault": fault,
         });
         let sp = dir.join(format!("{}.json", self.name));
-        std::fs::write(&sp, serde_json::to_string_pretty(&side).unwrap_or_default() + "\n").map_err(|e| Error::io(&sp, e))?;
+        std::fs::write(
+            &sp,
+            serde_json::to_string_pretty(&side).unwrap_or_default() + "\n",
+        )
+        .map_err(|e| Error::io(&sp, e))?;
         Ok(path)
     }
 }

@@ -11,7 +11,11 @@ pub struct Table {
 impl Table {
     /// Columns as `(header, left_aligned)`.
     pub fn new(columns: &[(&str, bool)]) -> Table {
-        Table { headers: columns.iter().map(|c| c.0.to_string()).collect(), left: columns.iter().map(|c| c.1).collect(), rows: Vec::new() }
+        Table {
+            headers: columns.iter().map(|c| c.0.to_string()).collect(),
+            left: columns.iter().map(|c| c.1).collect(),
+            rows: Vec::new(),
+        }
     }
 
     pub fn row(&mut self, cells: Vec<String>) {
@@ -67,7 +71,11 @@ pub fn f(v: f64, d: usize) -> String {
     if v.is_nan() {
         "-".into()
     } else if v.is_infinite() {
-        if v > 0.0 { "inf".into() } else { "-inf".into() }
+        if v > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        }
     } else {
         format!("{v:.d$}")
     }
@@ -78,7 +86,11 @@ pub fn e(v: f64, d: usize) -> String {
     if v.is_nan() {
         "-".into()
     } else if v.is_infinite() {
-        if v > 0.0 { "inf".into() } else { "-inf".into() }
+        if v > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        }
     } else {
         format!("{v:.d$e}")
     }

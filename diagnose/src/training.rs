@@ -51,7 +51,9 @@ impl Default for TrainOptions {
             validation_fraction: 0.25,
             max_folds: 10,
             false_alarm: 0.05,
-            threads: std::thread::available_parallelism().map_or(1, |n| n.get()).min(4),
+            threads: std::thread::available_parallelism()
+                .map_or(1, |n| n.get())
+                .min(4),
         }
     }
 }
@@ -63,7 +65,10 @@ pub const MIN_RUNS: usize = 3;
 pub fn derive_seed(seed: u64, parts: &[u64]) -> u64 {
     let mut x = seed;
     for &p in parts {
-        x ^= p.wrapping_add(0x9e37_79b9_7f4a_7c15).wrapping_add(x << 6).wrapping_add(x >> 2);
+        x ^= p
+            .wrapping_add(0x9e37_79b9_7f4a_7c15)
+            .wrapping_add(x << 6)
+            .wrapping_add(x >> 2);
         let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
@@ -92,17 +97,35 @@ fn data(runs: &[&RunFeatures], net: usize, in_norm: &[Normalizer], out_norm: &No
 }
 
 /// Trains network `net` of `spec` on `runs`.
-pub fn fit_network(spec: &FeatureSpec, runs: &[&RunFeatures], net: usize, opts: &TrainOptions, seed: u64) -> Network {
+pub fn fit_network(
+    spec: &FeatureSpec,
+    runs: &[&RunFeatures],
+    net: usize,
+    opts: &TrainOptions,
+    seed: u64,
+) -> Network {
     let def = &spec.networks[net];
     // Validation runs: a seeded choice, at least one, never all.
     let mut order: Vec<usize> = (0..runs.len()).collect();
     order.shuffle(&mut ChaCha8Rng::seed_from_u64(derive_seed(seed, &[0xa11])));
-    let n_val = if runs.len() >= 2 { ((runs.len() as f64 * opts.validation_fraction).round() as usize).clamp(1, runs.len() - 1) } else { 0 };
+    let n_val = if runs.len() >= 2 {
+        ((runs.len() as f64 * opts.validation_fraction).round() as usize).clamp(1, runs.len() - 1)
+    } else {
+        0
+    };
     let (val_idx, train_idx) = order.split_at(n_val);
     let train: Vec<&RunFeatures> = train_idx.iter().map(|&i| runs[i]).collect();
     let val: Vec<&RunFeatures> = val_idx.iter().map(|&i| runs[i]).collect();
     let ni = def.inputs.len();
-    let in_norm: Vec<Normalizer> = (0..ni).map(|j| Normalizer::fit(train.iter().flat_map(|r| r.nets[net].x.iter().map(move |x| x[j])))).collect();
+    let in_norm: Vec<Normalizer> = (0..ni)
+        .map(|j| {
+            Normalizer::fit(
+                train
+                    .iter()
+                    .flat_map(|r| r.nets[net].x.iter().map(move |x| x[j])),
+            )
+        })
+        .collect();
     let out_norm = Normalizer::fit(train.iter().flat_map(|r| r.nets[net].y.iter().copied()));
     let dt = data(&train, net, &in_norm, &out_norm);
     let dv = (!val.is_empty()).then(|| data(&val, net, &in_norm, &out_norm));
@@ -135,7 +158,11 @@ pub fn fit_network(spec: &FeatureSpec, runs: &[&RunFeatures], net: usize, opts: 
 }
 
 /// Runs `jobs` on `threads` threads; results in job order (deterministic).
-pub fn parallel<T: Send, J: Sync>(jobs: &[J], threads: usize, f: impl Fn(&J) -> T + Sync) -> Vec<T> {
+pub fn parallel<T: Send, J: Sync>(
+    jobs: &[J],
+    threads: usize,
+    f: impl Fn(&J) -> T + Sync,
+) -> Vec<T> {
     let next = AtomicUsize::new(0);
     let out: Mutex<Vec<Option<T>>> = Mutex::new((0..jobs.len()).map(|_| None).collect());
     std::thread::scope(|s| {
@@ -150,12 +177,22 @@ pub fn parallel<T: Send, J: Sync>(jobs: &[J], threads: usize, f: impl Fn(&J) -> 
             });
         }
     });
-    out.into_inner().expect("no panics in training").into_iter().map(|r| r.expect("every job ran")).collect()
+    out.into_inner()
+        .expect("no panics in training")
+        .into_iter()
+        .map(|r| r.expect("every job ran"))
+        .collect()
 }
 
 /// Trains the model: cross-validated healthy MSDs, then the final networks;
 /// with `rotor`, also the healthy baseline of the model-based location.
-pub fn train(spec: &FeatureSpec, runs: &[RunFeatures], paths: &[String], opts: &TrainOptions, rotor: Option<&rotor_core::RotorSpec>) -> Result<Model> {
+pub fn train(
+    spec: &FeatureSpec,
+    runs: &[RunFeatures],
+    paths: &[String],
+    opts: &TrainOptions,
+    rotor: Option<&rotor_core::RotorSpec>,
+) -> Result<Model> {
     let r = runs.len();
     if r < MIN_RUNS {
         return Err(Error::Diagnosis(format!(
@@ -163,19 +200,29 @@ pub fn train(spec: &FeatureSpec, runs: &[RunFeatures], paths: &[String], opts: &
         )));
     }
     if !(opts.false_alarm > 0.0 && opts.false_alarm < 1.0) {
-        return Err(Error::arg("--false-alarm", opts.false_alarm, "must be in (0, 1)"));
+        return Err(Error::arg(
+            "--false-alarm",
+            opts.false_alarm,
+            "must be in (0, 1)",
+        ));
     }
     let dt = runs[0].dt;
     for x in runs {
         if ((x.dt - dt) / dt).abs() > 1e-6 {
-            return Err(Error::Diagnosis(format!("healthy runs sampled differently: `{}` every {:e} s, `{}` every {:e} s", runs[0].name, dt, x.name, x.dt)));
+            return Err(Error::Diagnosis(format!(
+                "healthy runs sampled differently: `{}` every {:e} s, `{}` every {:e} s",
+                runs[0].name, dt, x.name, x.dt
+            )));
         }
     }
     // Folds: leave-one-out, or max_folds folds of a seeded permutation.
     let k = r.min(opts.max_folds.max(2));
     let mut perm: Vec<usize> = (0..r).collect();
     if k < r {
-        perm.shuffle(&mut ChaCha8Rng::seed_from_u64(derive_seed(opts.seed, &[0xf01d])));
+        perm.shuffle(&mut ChaCha8Rng::seed_from_u64(derive_seed(
+            opts.seed,
+            &[0xf01d],
+        )));
     }
     let fold_of: Vec<usize> = {
         let mut f = vec![0; r];
@@ -188,8 +235,17 @@ pub fn train(spec: &FeatureSpec, runs: &[RunFeatures], paths: &[String], opts: &
     // Jobs (fold, network); fold k = the final model on all runs.
     let jobs: Vec<(usize, usize)> = (0..=k).flat_map(|f| (0..nn).map(move |j| (f, j))).collect();
     let nets = parallel(&jobs, opts.threads, |&(f, j)| {
-        let subset: Vec<&RunFeatures> = (0..r).filter(|&i| f == k || fold_of[i] != f).map(|i| &runs[i]).collect();
-        fit_network(spec, &subset, j, opts, derive_seed(opts.seed, &[f as u64, j as u64]))
+        let subset: Vec<&RunFeatures> = (0..r)
+            .filter(|&i| f == k || fold_of[i] != f)
+            .map(|i| &runs[i])
+            .collect();
+        fit_network(
+            spec,
+            &subset,
+            j,
+            opts,
+            derive_seed(opts.seed, &[f as u64, j as u64]),
+        )
     });
     let mut cv = vec![vec![f64::NAN; nn]; r];
     for (&(f, j), net) in jobs.iter().zip(&nets) {
@@ -199,12 +255,21 @@ pub fn train(spec: &FeatureSpec, runs: &[RunFeatures], paths: &[String], opts: &
             }
         }
     }
-    let per_network: Vec<MsdStats> = (0..nn).map(|j| MsdStats::from_msds(&cv.iter().map(|m| m[j]).collect::<Vec<_>>())).collect();
-    let finals: Vec<Network> = jobs.iter().zip(nets).filter(|((f, _), _)| *f == k).map(|(_, n)| n).collect();
+    let per_network: Vec<MsdStats> = (0..nn)
+        .map(|j| MsdStats::from_msds(&cv.iter().map(|m| m[j]).collect::<Vec<_>>()))
+        .collect();
+    let finals: Vec<Network> = jobs
+        .iter()
+        .zip(nets)
+        .filter(|((f, _), _)| *f == k)
+        .map(|(_, n)| n)
+        .collect();
     let signature = match rotor {
         Some(rotor) => {
             let bank = crate::signature::Bank::build(rotor, spec, dt)?;
-            Some(crate::signature::Baseline::from_runs(rotor, spec, &bank, runs))
+            Some(crate::signature::Baseline::from_runs(
+                rotor, spec, &bank, runs,
+            ))
         }
         None => None,
     };
@@ -216,8 +281,19 @@ pub fn train(spec: &FeatureSpec, runs: &[RunFeatures], paths: &[String], opts: &
         dt_s: dt,
         networks: finals,
         healthy: HealthyStats {
-            method: if k == r { "leave-one-out".into() } else { format!("{k}-fold") },
-            runs: runs.iter().zip(cv).map(|(x, m)| CvRun { name: x.name.clone(), msd: m }).collect(),
+            method: if k == r {
+                "leave-one-out".into()
+            } else {
+                format!("{k}-fold")
+            },
+            runs: runs
+                .iter()
+                .zip(cv)
+                .map(|(x, m)| CvRun {
+                    name: x.name.clone(),
+                    msd: m,
+                })
+                .collect(),
             per_network,
             false_alarm: opts.false_alarm,
         },
@@ -227,7 +303,11 @@ pub fn train(spec: &FeatureSpec, runs: &[RunFeatures], paths: &[String], opts: &
             hidden: opts.hidden.clone(),
             lm: opts.lm,
             validation_fraction: opts.validation_fraction,
-            runs: runs.iter().zip(paths).map(|(x, p)| (x.name.clone(), p.clone())).collect(),
+            runs: runs
+                .iter()
+                .zip(paths)
+                .map(|(x, p)| (x.name.clone(), p.clone()))
+                .collect(),
             samples_per_run: runs.iter().map(|x| x.n).collect(),
         },
         signature,

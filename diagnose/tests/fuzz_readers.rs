@@ -39,7 +39,10 @@ fn read(kind: Kind, bytes: Vec<u8>) -> Result<Rows, String> {
     let map = ColumnMap::default();
     let mut rows = Vec::new();
     let mut sink = |r: diagnose::data::Row<'_>| {
-        rows.push((r.t.to_bits(), r.values.iter().map(|v| v.to_bits()).collect()));
+        rows.push((
+            r.t.to_bits(),
+            r.values.iter().map(|v| v.to_bits()).collect(),
+        ));
         Ok(())
     };
     let src = Cursor::new(bytes);
@@ -61,42 +64,94 @@ fn checked(kind: Kind, bytes: &[u8]) -> Result<Result<Rows, String>, TestCaseErr
     });
     match rx.recv_timeout(Duration::from_secs(20)) {
         Ok(r) => {
-            worker.join().map_err(|_| TestCaseError::fail("the reader thread panicked after answering"))?;
+            worker
+                .join()
+                .map_err(|_| TestCaseError::fail("the reader thread panicked after answering"))?;
             if let Err(m) = &r {
-                let name = if kind == Kind::Csv { "fuzz.csv: " } else { "fuzz.mcap: " };
-                prop_assert!(m.starts_with(name) && m.len() > name.len(), "an error names the file and the problem: {m}");
+                let name = if kind == Kind::Csv {
+                    "fuzz.csv: "
+                } else {
+                    "fuzz.mcap: "
+                };
+                prop_assert!(
+                    m.starts_with(name) && m.len() > name.len(),
+                    "an error names the file and the problem: {m}"
+                );
             }
             if let Ok(rows) = &r {
                 prop_assert!(rows.len() >= 2, "a record has two rows at least");
                 for (t, v) in rows {
-                    prop_assert!(f64::from_bits(*t).is_finite() && v.iter().all(|x| f64::from_bits(*x).is_finite()), "rows are finite");
+                    prop_assert!(
+                        f64::from_bits(*t).is_finite()
+                            && v.iter().all(|x| f64::from_bits(*x).is_finite()),
+                        "rows are finite"
+                    );
                 }
-                prop_assert!(rows.windows(2).all(|w| f64::from_bits(w[1].0) > f64::from_bits(w[0].0)), "time increases");
+                prop_assert!(
+                    rows.windows(2)
+                        .all(|w| f64::from_bits(w[1].0) > f64::from_bits(w[0].0)),
+                    "time increases"
+                );
             }
             Ok(r)
         }
         Err(mpsc::RecvTimeoutError::Disconnected) => {
-            let why = worker.join().err().and_then(|p| p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))).unwrap_or_default();
+            let why = worker
+                .join()
+                .err()
+                .and_then(|p| {
+                    p.downcast_ref::<String>()
+                        .cloned()
+                        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                })
+                .unwrap_or_default();
             Err(TestCaseError::fail(format!("the reader panicked: {why}")))
         }
-        Err(mpsc::RecvTimeoutError::Timeout) => Err(TestCaseError::fail("the reader did not finish in 20 s (hangs)")),
+        Err(mpsc::RecvTimeoutError::Timeout) => Err(TestCaseError::fail(
+            "the reader did not finish in 20 s (hangs)",
+        )),
     }
 }
 
 fn corpus(kind: Kind) -> Vec<(String, Vec<u8>)> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/corpus").join(if kind == Kind::Csv { "csv" } else { "mcap" });
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())).map(|e| e.unwrap().path()).filter(|p| p.is_file() && !p.extension().is_some_and(|e| e == "md")).collect();
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/corpus")
+        .join(if kind == Kind::Csv { "csv" } else { "mcap" });
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file() && p.extension().is_none_or(|e| e != "md"))
+        .collect();
     files.sort();
-    files.into_iter().map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap())).collect()
+    files
+        .into_iter()
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect()
 }
 
 fn runner(salt: u64) -> TestRunner {
-    let cases = std::env::var("DIAGNOSE_FUZZ_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(400);
-    let seed: u64 = std::env::var("DIAGNOSE_FUZZ_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(20_240_601);
+    let cases = std::env::var("DIAGNOSE_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(400);
+    let seed: u64 = std::env::var("DIAGNOSE_FUZZ_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20_240_601);
     let mut key = [0u8; 32];
     key[..8].copy_from_slice(&seed.to_le_bytes());
     key[8..16].copy_from_slice(&salt.to_le_bytes());
-    let config = Config { cases, failure_persistence: None, max_shrink_iters: 2000, ..Config::default() };
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        max_shrink_iters: 2000,
+        ..Config::default()
+    };
     TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &key))
 }
 
@@ -110,7 +165,10 @@ fn run(name: &str, mut r: TestRunner, strategy: impl Strategy<Value = Vec<u8>>, 
 fn corpus_replays() {
     for kind in [Kind::Csv, Kind::Mcap] {
         let files = corpus(kind);
-        assert!(files.iter().filter(|(n, _)| n.starts_with("ok-")).count() >= 2, "{kind:?}: seeds present");
+        assert!(
+            files.iter().filter(|(n, _)| n.starts_with("ok-")).count() >= 2,
+            "{kind:?}: seeds present"
+        );
         for (name, bytes) in files {
             let r = checked(kind, &bytes).unwrap_or_else(|e| panic!("{name}: {e}"));
             if name.starts_with("ok-") {
@@ -124,11 +182,18 @@ fn corpus_replays() {
 
 #[test]
 fn every_truncation_of_an_mcap_is_refused() {
-    for (name, bytes) in corpus(Kind::Mcap).into_iter().filter(|(n, _)| n.starts_with("ok-")) {
+    for (name, bytes) in corpus(Kind::Mcap)
+        .into_iter()
+        .filter(|(n, _)| n.starts_with("ok-"))
+    {
         for cut in 0..bytes.len() {
-            let r = checked(Kind::Mcap, &bytes[..cut]).unwrap_or_else(|e| panic!("{name} cut at {cut}: {e}"));
+            let r = checked(Kind::Mcap, &bytes[..cut])
+                .unwrap_or_else(|e| panic!("{name} cut at {cut}: {e}"));
             let m = r.expect_err(&format!("{name} cut at {cut} bytes must be refused"));
-            assert!(m.contains("truncated MCAP") || (cut == 0 && m.contains("empty file")), "{name} cut at {cut}: {m}");
+            assert!(
+                m.contains("truncated MCAP") || (cut == 0 && m.contains("empty file")),
+                "{name} cut at {cut}: {m}"
+            );
         }
     }
 }
@@ -136,9 +201,14 @@ fn every_truncation_of_an_mcap_is_refused() {
 #[test]
 fn arbitrary_bytes() {
     for kind in [Kind::Csv, Kind::Mcap] {
-        let magic = if kind == Kind::Mcap { b"\x89MCAP0\r\n".to_vec() } else { b"time,d1_y,d2_y,x_y1_1\n".to_vec() };
+        let magic = if kind == Kind::Mcap {
+            b"\x89MCAP0\r\n".to_vec()
+        } else {
+            b"time,d1_y,d2_y,x_y1_1\n".to_vec()
+        };
         // With the format's opening bytes half the time, so the reader gets past them.
-        let s = (any::<bool>(), prop::collection::vec(any::<u8>(), 0..1500)).prop_map(move |(head, b)| if head { [magic.clone(), b].concat() } else { b });
+        let s = (any::<bool>(), prop::collection::vec(any::<u8>(), 0..1500))
+            .prop_map(move |(head, b)| if head { [magic.clone(), b].concat() } else { b });
         run("arbitrary bytes", runner(kind as u64), s, kind);
     }
 }
@@ -174,9 +244,23 @@ fn mutation() -> impl Strategy<Value = Mutation> {
         (any::<prop::sample::Index>(), token).prop_map(|(i, t)| Mutation::Insert(i, t)),
         (any::<prop::sample::Index>(), 1..64usize).prop_map(|(i, n)| Mutation::Delete(i, n)),
         (any::<prop::sample::Index>(), 1..64usize).prop_map(|(i, n)| Mutation::Duplicate(i, n)),
-        (any::<prop::sample::Index>(), any::<prop::sample::Index>()).prop_map(|(i, j)| Mutation::SwapLines(i, j)),
+        (any::<prop::sample::Index>(), any::<prop::sample::Index>())
+            .prop_map(|(i, j)| Mutation::SwapLines(i, j)),
         any::<u64>().prop_map(Mutation::ShuffleLines),
-        (any::<prop::sample::Index>(), prop::sample::select(vec!["time", "", "d1_y", "plant.d1_y", "controller.x_y1_1", "x", "\"q\"\"", "d1_y,d1_y"])).prop_map(|(i, h)| Mutation::Header(i, h)),
+        (
+            any::<prop::sample::Index>(),
+            prop::sample::select(vec![
+                "time",
+                "",
+                "d1_y",
+                "plant.d1_y",
+                "controller.x_y1_1",
+                "x",
+                "\"q\"\"",
+                "d1_y,d1_y"
+            ])
+        )
+            .prop_map(|(i, h)| Mutation::Header(i, h)),
     ]
 }
 
@@ -222,7 +306,8 @@ fn apply(mut b: Vec<u8>, m: &Mutation) -> Vec<u8> {
         }
         Mutation::Header(i, h) => {
             let end = b.iter().position(|&c| c == b'\n').unwrap_or(b.len());
-            let mut cols: Vec<Vec<u8>> = b[..end].split(|&c| c == b',').map(<[u8]>::to_vec).collect();
+            let mut cols: Vec<Vec<u8>> =
+                b[..end].split(|&c| c == b',').map(<[u8]>::to_vec).collect();
             let k = at(i, cols.len());
             cols[k] = h.as_bytes().to_vec();
             let head = cols.join(&b',');
@@ -235,8 +320,16 @@ fn apply(mut b: Vec<u8>, m: &Mutation) -> Vec<u8> {
 #[test]
 fn mutated_corpus() {
     for kind in [Kind::Csv, Kind::Mcap] {
-        let seeds: Vec<Vec<u8>> = corpus(kind).into_iter().filter(|(n, _)| n.starts_with("ok-")).map(|(_, b)| b).collect();
-        let s = (prop::sample::select(seeds), prop::collection::vec(mutation(), 1..5)).prop_map(|(seed, ms)| ms.iter().fold(seed, apply));
+        let seeds: Vec<Vec<u8>> = corpus(kind)
+            .into_iter()
+            .filter(|(n, _)| n.starts_with("ok-"))
+            .map(|(_, b)| b)
+            .collect();
+        let s = (
+            prop::sample::select(seeds),
+            prop::collection::vec(mutation(), 1..5),
+        )
+            .prop_map(|(seed, ms)| ms.iter().fold(seed, apply));
         run("mutated corpus", runner(10 + kind as u64), s, kind);
     }
 }
@@ -264,10 +357,14 @@ impl Edit {
 
 /// Up to two benign edits, then at most one harmful (two harmful ones may cancel).
 fn edits() -> impl Strategy<Value = Vec<Edit>> {
-    (prop::collection::vec(any::<prop::sample::Index>().prop_map(Edit::Benign), 0..3), prop::option::of(harmful())).prop_map(|(mut e, h)| {
-        e.extend(h);
-        e
-    })
+    (
+        prop::collection::vec(any::<prop::sample::Index>().prop_map(Edit::Benign), 0..3),
+        prop::option::of(harmful()),
+    )
+        .prop_map(|(mut e, h)| {
+            e.extend(h);
+            e
+        })
 }
 
 fn harmful() -> impl Strategy<Value = Edit> {
@@ -385,8 +482,16 @@ fn generated_records_with_known_outcome() {
             let _ = &what;
             let got = checked(kind, &bytes)?;
             match expect {
-                Some(rows) => prop_assert_eq!(got, Ok(rows), "unedited or benignly edited: the rows written"),
-                None => prop_assert!(got.is_err(), "a harmful edit must be refused, got {} rows", got.as_ref().map_or(0, Vec::len)),
+                Some(rows) => prop_assert_eq!(
+                    got,
+                    Ok(rows),
+                    "unedited or benignly edited: the rows written"
+                ),
+                None => prop_assert!(
+                    got.is_err(),
+                    "a harmful edit must be refused, got {} rows",
+                    got.as_ref().map_or(0, Vec::len)
+                ),
             }
             Ok(())
         });
@@ -405,11 +510,33 @@ fn write_seed_corpus() {
     use mcapgen::{payload, twin, write, Options};
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/corpus/mcap");
     // Uncompressed, no CRCs, small chunks: byte flips reach the JSON.
-    let plain = Options { zstd: false, chunk_size: Some(256), crcs: false };
+    let plain = Options {
+        zstd: false,
+        chunk_size: Some(256),
+        crcs: false,
+    };
     let tw = twin(12, 1e-3, 9, plain);
     std::fs::write(dir.join("ok-plain-nocrc.mcap"), &tw.mcap).unwrap();
-    std::fs::write(dir.join("ok-zstd-chunks.mcap"), twin(12, 1e-3, 9, Options { zstd: true, chunk_size: Some(512), crcs: true }).mcap).unwrap();
-    std::fs::write(dir.join("bad-truncated.mcap"), &tw.mcap[..tw.mcap.len() - 20]).unwrap();
+    std::fs::write(
+        dir.join("ok-zstd-chunks.mcap"),
+        twin(
+            12,
+            1e-3,
+            9,
+            Options {
+                zstd: true,
+                chunk_size: Some(512),
+                crcs: true,
+            },
+        )
+        .mcap,
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("bad-truncated.mcap"),
+        &tw.mcap[..tw.mcap.len() - 20],
+    )
+    .unwrap();
     let mut m = tw.mcap.clone();
     m[3] ^= 0x20;
     std::fs::write(dir.join("bad-magic.mcap"), &m).unwrap();
@@ -427,6 +554,14 @@ fn write_seed_corpus() {
     };
     let mut chans = tw.chans.clone();
     chans[1].schema_encoding = "protobuf".into();
-    std::fs::write(dir.join("bad-protobuf.mcap"), write(&chans, &messages(None), plain)).unwrap();
-    std::fs::write(dir.join("bad-nan.mcap"), write(&tw.chans, &messages(Some(4)), plain)).unwrap();
+    std::fs::write(
+        dir.join("bad-protobuf.mcap"),
+        write(&chans, &messages(None), plain),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("bad-nan.mcap"),
+        write(&tw.chans, &messages(Some(4)), plain),
+    )
+    .unwrap();
 }

@@ -14,7 +14,15 @@ use rotor_core::RotorSpec;
 const DT: f64 = 4e-4;
 
 fn spec() -> FeatureSpec {
-    FeatureSpec { lags: 40, decimate: 4, skip_s: 1.0, remove_mean: true, estimator: Estimator::Unbiased, planes: Planes::Yz, networks: table3(Planes::Yz) }
+    FeatureSpec {
+        lags: 40,
+        decimate: 4,
+        skip_s: 1.0,
+        remove_mean: true,
+        estimator: Estimator::Unbiased,
+        planes: Planes::Yz,
+        networks: table3(Planes::Yz),
+    }
 }
 
 /// (case, xi, xi estimate, misfit, healthy misfit) of every paper case at
@@ -26,20 +34,44 @@ fn located(paper_mesh: bool) -> Vec<(PaperCase, f64, f64, f64, f64)> {
     let mut fine = rotor.clone();
     fine.shaft.elements_per_segment = [3, 3, 3];
     let mean = oracle_features(&fine, &fs, DT).unwrap();
-    let base = Baseline { rotor: rotor.clone(), mean: mean.clone(), runs: 5, j0: vec![], kappa: 1.0 };
+    let base = Baseline {
+        rotor: rotor.clone(),
+        mean: mean.clone(),
+        runs: 5,
+        j0: vec![],
+        kappa: 1.0,
+    };
     // 100 s at 2.5 kHz.
     let n = 250_000;
-    assert_eq!(fit_vector(&bank, &base, &mean, n).unwrap().misfit_healthy, 0.0);
+    assert_eq!(
+        fit_vector(&bank, &base, &mean, n).unwrap().misfit_healthy,
+        0.0
+    );
     let mut out = Vec::new();
     for xi in [0.8, 0.9] {
         for case in PaperCase::all() {
-            let (mut s, twin) = if paper_mesh { (case.apply(&rotor), case.apply_healthy(&rotor)) } else { (fine.clone(), fine.clone()) };
-            s.fault = Some(FaultSpec { xi_s: xi, xi_b: xi, ..case.fault() });
+            let (mut s, twin) = if paper_mesh {
+                (case.apply(&rotor), case.apply_healthy(&rotor))
+            } else {
+                (fine.clone(), fine.clone())
+            };
+            s.fault = Some(FaultSpec {
+                xi_s: xi,
+                xi_b: xi,
+                ..case.fault()
+            });
             // The healthy twin on the fault's mesh is the baseline of this case.
-            let b = Baseline { mean: oracle_features(&twin, &fs, DT).unwrap(), ..base.clone() };
+            let b = Baseline {
+                mean: oracle_features(&twin, &fs, DT).unwrap(),
+                ..base.clone()
+            };
             let f = fit_vector(&bank, &b, &oracle_features(&s, &fs, DT).unwrap(), n).unwrap();
             let best = &f.hypotheses[0];
-            assert_eq!((best.segment, best.position), (case.segment.index() + 1, case.position.name()), "{case} at xi {xi} (paper mesh: {paper_mesh}): best {best:?}");
+            assert_eq!(
+                (best.segment, best.position),
+                (case.segment.index() + 1, case.position.name()),
+                "{case} at xi {xi} (paper mesh: {paper_mesh}): best {best:?}"
+            );
             out.push((case, xi, best.xi, best.misfit, f.misfit_healthy));
         }
     }
@@ -47,7 +79,10 @@ fn located(paper_mesh: bool) -> Vec<(PaperCase, f64, f64, f64, f64)> {
 }
 
 fn near_bearing(case: PaperCase) -> bool {
-    matches!(case.to_string().as_str(), "paper-s1-near-left" | "paper-s3-near-right")
+    matches!(
+        case.to_string().as_str(),
+        "paper-s1-near-left" | "paper-s3-near-right"
+    )
 }
 
 #[test]
@@ -59,9 +94,19 @@ fn oracle_faults_on_the_banks_mesh_are_located_with_their_severity() {
         // which is not linear in the severity: looser bounds there (measured:
         // 10 % unexplained at xi = 0.8, 28 % at 0.9; xi off by 0.005, 0.014;
         // elsewhere at most 2.4 % unexplained, xi off by at most 0.002).
-        let (tol_xi, tol_share) = if near_bearing(case) { (0.02, 0.3) } else { (0.01, 0.05) };
-        assert!((est - xi).abs() < tol_xi, "{case} at xi {xi}: estimated xi {est}");
-        assert!(misfit < tol_share * healthy, "{case} at xi {xi}: misfit {misfit} of {healthy}");
+        let (tol_xi, tol_share) = if near_bearing(case) {
+            (0.02, 0.3)
+        } else {
+            (0.01, 0.05)
+        };
+        assert!(
+            (est - xi).abs() < tol_xi,
+            "{case} at xi {xi}: estimated xi {est}"
+        );
+        assert!(
+            misfit < tol_share * healthy,
+            "{case} at xi {xi}: misfit {misfit} of {healthy}"
+        );
     }
 }
 
@@ -73,7 +118,10 @@ fn oracle_faults_on_the_paper_meshes_are_located() {
     // high-frequency directions, where the mesh matters most (xi off by 0.02).
     for (case, xi, est, _, _) in located(true) {
         let tol = if near_bearing(case) { 0.03 } else { 0.01 };
-        assert!((est - xi).abs() < tol, "{case} at xi {xi}: estimated xi {est}");
+        assert!(
+            (est - xi).abs() < tol,
+            "{case} at xi {xi}: estimated xi {est}"
+        );
     }
 }
 
@@ -83,7 +131,13 @@ fn probabilities_sum_to_one_and_scale_is_never_negative() {
     let rotor = RotorSpec::default();
     let bank = Bank::build(&rotor, &fs, DT).unwrap();
     let mean = oracle_features(&rotor, &fs, DT).unwrap();
-    let base = Baseline { rotor: rotor.clone(), mean: mean.clone(), runs: 5, j0: vec![], kappa: 3.0 };
+    let base = Baseline {
+        rotor: rotor.clone(),
+        mean: mean.clone(),
+        runs: 5,
+        j0: vec![],
+        kappa: 3.0,
+    };
     // A change opposite to every candidate's (a stiffer shaft): no fault explains it.
     let mut stiff = rotor.clone();
     stiff.shaft.youngs_modulus_pa *= 1.02;
@@ -92,7 +146,10 @@ fn probabilities_sum_to_one_and_scale_is_never_negative() {
     let total: f64 = f.hypotheses.iter().map(|h| h.probability).sum();
     assert!((total - 1.0).abs() < 1e-12, "{total}");
     for h in &f.hypotheses {
-        assert!(h.scale >= 0.0 && h.xi <= 1.0 && h.misfit <= f.misfit_healthy * (1.0 + 1e-12), "{h:?}");
+        assert!(
+            h.scale >= 0.0 && h.xi <= 1.0 && h.misfit <= f.misfit_healthy * (1.0 + 1e-12),
+            "{h:?}"
+        );
     }
     // A feature count mismatch is an error, not a panic.
     assert!(fit_vector(&bank, &base, &x[1..], 250_000).is_err());

@@ -24,7 +24,9 @@ impl ModelError {
     /// in the message ("plant", "controller").
     pub fn check_step_size(h: f64, max_step_s: f64, what: &str) -> Result<(), ModelError> {
         if max_step_s == 0.0 {
-            return Err(ModelError::Error(format!("the {what} matrices are not finite with these parameters: no step is possible")));
+            return Err(ModelError::Error(format!(
+                "the {what} matrices are not finite with these parameters: no step is possible"
+            )));
         }
         if h > max_step_s {
             return Err(ModelError::Error(format!(

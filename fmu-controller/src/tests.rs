@@ -787,7 +787,9 @@ fn fmi3_debug_logging_by_category() {
         assert_eq!(f3::fmi3SetDebugLogging(f.0, true, 1, cats.as_ptr()), OK3);
         assert_eq!(f3::fmi3Reset(f.0), OK3);
     }
-    assert!(logs_of(env).iter().any(|(c, m)| c.ends_with("logEvents") && m.contains("instance reset")));
+    assert!(logs_of(env)
+        .iter()
+        .any(|(c, m)| c.ends_with("logEvents") && m.contains("instance reset")));
 }
 
 #[test]

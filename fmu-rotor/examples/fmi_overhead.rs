@@ -54,8 +54,18 @@ fn currents(k: usize) -> [f64; 4] {
     [1e-3 * x.sin(), -1e-3 * x.cos(), 2e-4, 0.0]
 }
 
-const IN: [u32; 4] = [vr::CURRENT, vr::CURRENT + 1, vr::CURRENT + 2, vr::CURRENT + 3];
-const SENS: [u32; 4] = [vr::BEARING, vr::BEARING + 1, vr::BEARING + 2, vr::BEARING + 3];
+const IN: [u32; 4] = [
+    vr::CURRENT,
+    vr::CURRENT + 1,
+    vr::CURRENT + 2,
+    vr::CURRENT + 3,
+];
+const SENS: [u32; 4] = [
+    vr::BEARING,
+    vr::BEARING + 1,
+    vr::BEARING + 2,
+    vr::BEARING + 3,
+];
 
 fn all_outputs() -> Vec<u32> {
     (0..16).map(|i| vr::DISC + i).chain(SENS).collect()
@@ -166,7 +176,10 @@ impl Fmu {
                 outputs: all_outputs(),
             };
             if v3 {
-                assert_eq!(f3::fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0), 0);
+                assert_eq!(
+                    f3::fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0),
+                    0
+                );
                 assert_eq!(f3::fmi3ExitInitializationMode(c), 0);
             } else {
                 assert_eq!(f2::fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);

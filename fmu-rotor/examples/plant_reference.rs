@@ -49,7 +49,10 @@ fn main() {
     let mut h = 0.0;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
-        let mut value = || args.next().unwrap_or_else(|| fail(format!("{a} needs a value")));
+        let mut value = || {
+            args.next()
+                .unwrap_or_else(|| fail(format!("{a} needs a value")))
+        };
         match a.as_str() {
             "--rotor" => rotor = Some(value()),
             "--input" => input = Some(value()),
@@ -63,8 +66,16 @@ fn main() {
                     o => fail(format!("unknown ordering {o}")),
                 })
             }
-            "--steps" => steps = value().parse().unwrap_or_else(|e| fail(format!("--steps: {e}"))),
-            "--h" => h = value().parse().unwrap_or_else(|e| fail(format!("--h: {e}"))),
+            "--steps" => {
+                steps = value()
+                    .parse()
+                    .unwrap_or_else(|e| fail(format!("--steps: {e}")))
+            }
+            "--h" => {
+                h = value()
+                    .parse()
+                    .unwrap_or_else(|e| fail(format!("--h: {e}")))
+            }
             "--model" => {
                 model = match value().as_str() {
                     "full" => Model::Full,
@@ -78,10 +89,17 @@ fn main() {
     let rotor = rotor.unwrap_or_else(|| fail("--rotor is required"));
     let mut spec = RotorSpec::from_file(&rotor).unwrap_or_else(|e| fail(e));
     for s in &sets {
-        let (key, v) = s.split_once('=').unwrap_or_else(|| fail(format!("--set {s}: key=value")));
-        let x = || v.parse::<f64>().unwrap_or_else(|e| fail(format!("{s}: {e}")));
+        let (key, v) = s
+            .split_once('=')
+            .unwrap_or_else(|| fail(format!("--set {s}: key=value")));
+        let x = || {
+            v.parse::<f64>()
+                .unwrap_or_else(|e| fail(format!("{s}: {e}")))
+        };
         match key {
-            "noise.seed" => spec.noise.seed = v.parse().unwrap_or_else(|e| fail(format!("{s}: {e}"))),
+            "noise.seed" => {
+                spec.noise.seed = v.parse().unwrap_or_else(|e| fail(format!("{s}: {e}")))
+            }
             "noise.intensity_n2_s" => spec.noise.intensity_n2_s = x(),
             "noise.sensor_noise_m2_s" => spec.noise.sensor_noise_m2_s = x(),
             "operation.speed_rad_s" => spec.operation.speed_rad_s = x(),
@@ -106,7 +124,9 @@ fn main() {
     let path = output.unwrap_or_else(|| fail("--output is required"));
     let mut out = std::io::BufWriter::new(std::fs::File::create(&path).unwrap_or_else(|e| fail(e)));
     if let Some(ordering) = ordering {
-        let mut cl = sys.sampled_loop(model, ordering, h).unwrap_or_else(|e| fail(e));
+        let mut cl = sys
+            .sampled_loop(model, ordering, h)
+            .unwrap_or_else(|e| fail(e));
         for _ in 0..steps {
             cl.step().unwrap_or_else(|e| fail(e));
             let row: Vec<String> = cl
@@ -125,10 +145,17 @@ fn main() {
 
     let text = std::fs::read_to_string(input.unwrap_or_else(|| fail("--input is required")))
         .unwrap_or_else(|e| fail(e));
-    for (n, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+    for (n, line) in text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+    {
         let v: Vec<f64> = line
             .split_whitespace()
-            .map(|w| w.parse().unwrap_or_else(|e| fail(format!("line {}: {e}", n + 1))))
+            .map(|w| {
+                w.parse()
+                    .unwrap_or_else(|e| fail(format!("line {}: {e}", n + 1)))
+            })
             .collect();
         if v.len() != 6 {
             fail(format!("line {}: expected t h i_y1 i_y4 i_z1 i_z4", n + 1));

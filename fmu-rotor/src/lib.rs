@@ -709,7 +709,9 @@ impl FmuModel for RotorAmb {
         // The outputs a master reads every step first; parameters after.
         if (vr::BEARING..vr::BEARING + 4).contains(&r) {
             let p = self.plant.as_ref();
-            return Ok(self.sensors.get_or_init(|| p.map_or([0.0; 4], |p| p.sensor_m()))[(r - vr::BEARING) as usize]);
+            return Ok(self
+                .sensors
+                .get_or_init(|| p.map_or([0.0; 4], |p| p.sensor_m()))[(r - vr::BEARING) as usize]);
         }
         if let Some(v) = self.get_param(r, VarType::Float64) {
             return Ok(v.as_f64());

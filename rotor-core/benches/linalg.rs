@@ -42,7 +42,9 @@ fn bench_linalg(c: &mut Criterion) {
     // the unbalance-force states) for expm, and its asymptotically stable
     // 72-state part with the disc-noise intensity for the Ljapunov equation.
     let sys = rotor_core::RotorAmbSystem::default_rotor().expect("default rotor");
-    let cl = sys.closed_loop(rotor_core::Model::Full, 315.0).expect("closed loop");
+    let cl = sys
+        .closed_loop(rotor_core::Model::Full, 315.0)
+        .expect("closed loop");
     let af80 = cl.with_unbalance_states();
     let qf = rotor_core::discrete::force_noise_q(&cl.b_force, 1e-5);
     let af80h = &af80 * H;

@@ -37,7 +37,7 @@ fn main() {
     let step_ns = median_ns(
         || {
             k += 1;
-            if k % 5_000 == 0 {
+            if k.is_multiple_of(5_000) {
                 plant.set_state(&start).unwrap();
             }
             t += h;
@@ -57,6 +57,16 @@ fn main() {
     black_box(&y);
     println!("operation                         n   time_ns   ratio_to_matvec");
     println!("dense matvec (nalgebra gemv)    {n:3} {mv_ns:9.1}   1.00");
-    println!("exact plant step with noise     {n:3} {step_ns:9.1}   {:.2}", step_ns / mv_ns);
-    println!("target: ratio <= 3.0 -> {}", if step_ns / mv_ns <= 3.0 { "met" } else { "NOT met" });
+    println!(
+        "exact plant step with noise     {n:3} {step_ns:9.1}   {:.2}",
+        step_ns / mv_ns
+    );
+    println!(
+        "target: ratio <= 3.0 -> {}",
+        if step_ns / mv_ns <= 3.0 {
+            "met"
+        } else {
+            "NOT met"
+        }
+    );
 }

@@ -79,12 +79,23 @@ impl AmbSpec {
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(RotorError::invalid(format!("{prefix}.{name}"), v, "must be finite and > 0"));
+                return Err(RotorError::invalid(
+                    format!("{prefix}.{name}"),
+                    v,
+                    "must be finite and > 0",
+                ));
             }
         }
-        for (name, v) in [("sensor_gain_v_m", self.sensor_gain_v_m), ("amplifier_gain_a_v", self.amplifier_gain_a_v)] {
+        for (name, v) in [
+            ("sensor_gain_v_m", self.sensor_gain_v_m),
+            ("amplifier_gain_a_v", self.amplifier_gain_a_v),
+        ] {
             if !(v.is_finite() && v != 0.0) {
-                return Err(RotorError::invalid(format!("{prefix}.{name}"), v, "must be finite and non-zero"));
+                return Err(RotorError::invalid(
+                    format!("{prefix}.{name}"),
+                    v,
+                    "must be finite and non-zero",
+                ));
             }
         }
         Ok(())
@@ -112,7 +123,13 @@ mod tests {
         let di = 1e-9;
         let kz = (amb.nonlinear_force(dz, 0.0) - amb.nonlinear_force(-dz, 0.0)) / (2.0 * dz);
         let ki = (amb.nonlinear_force(0.0, di) - amb.nonlinear_force(0.0, -di)) / (2.0 * di);
-        assert!((kz - amb.displacement_stiffness()).abs() / kz < 1e-6, "{kz}");
-        assert!((ki + amb.current_stiffness()).abs() / ki.abs() < 1e-6, "{ki}");
+        assert!(
+            (kz - amb.displacement_stiffness()).abs() / kz < 1e-6,
+            "{kz}"
+        );
+        assert!(
+            (ki + amb.current_stiffness()).abs() / ki.abs() < 1e-6,
+            "{ki}"
+        );
     }
 }

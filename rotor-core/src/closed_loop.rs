@@ -36,7 +36,9 @@ impl Mechanical {
     /// Disturbance DOFs in the order `y_d1, z_d1, ..., y_d4, z_d4`.
     pub fn force_dofs(&self) -> [usize; 8] {
         let d = &self.disc_dofs;
-        [d[0][0], d[0][1], d[1][0], d[1][1], d[2][0], d[2][1], d[3][0], d[3][1]]
+        [
+            d[0][0], d[0][1], d[1][0], d[1][1], d[2][0], d[2][1], d[3][0], d[3][1],
+        ]
     }
 
     /// Static (Guyan) condensation of a stiffness matrix onto `masters`:
@@ -45,16 +47,20 @@ impl Mechanical {
     pub fn condense_stiffness(k: &DMatrix<f64>, masters: &[usize]) -> Result<DMatrix<f64>> {
         let n = k.nrows();
         let slaves: Vec<usize> = (0..n).filter(|i| !masters.contains(i)).collect();
-        let pick = |rows: &[usize], cols: &[usize]| DMatrix::from_fn(rows.len(), cols.len(), |i, j| k[(rows[i], cols[j])]);
+        let pick = |rows: &[usize], cols: &[usize]| {
+            DMatrix::from_fn(rows.len(), cols.len(), |i, j| k[(rows[i], cols[j])])
+        };
         let kmm = pick(masters, masters);
         if slaves.is_empty() {
             return Ok(kmm);
         }
         let kms = pick(masters, &slaves);
         let kss = pick(&slaves, &slaves);
-        let chol = kss
-            .cholesky()
-            .ok_or_else(|| RotorError::Numerical("static condensation: the shaft stiffness between discs is singular".into()))?;
+        let chol = kss.cholesky().ok_or_else(|| {
+            RotorError::Numerical(
+                "static condensation: the shaft stiffness between discs is singular".into(),
+            )
+        })?;
         let x = chol.solve(&kms.transpose());
         let kr = kmm - kms * x;
         Ok((&kr + kr.transpose()) * 0.5)
@@ -66,10 +72,23 @@ impl Mechanical {
     /// negative stiffness, no controller). The rotor's own damping `C` and
     /// the gyroscopic term `Ω G` stay. For comparisons with conventional
     /// rotordynamics codes (and, with a stiff `k`, the pinned-pinned rotor).
-    pub fn state_matrix_with_linear_bearings(&self, stiffness_n_m: f64, damping_n_s_m: f64, speed_rad_s: f64) -> Result<DMatrix<f64>> {
-        for (name, v) in [("bearings.stiffness_n_m", stiffness_n_m), ("bearings.damping_n_s_m", damping_n_s_m), ("speed_rad_s", speed_rad_s)] {
+    pub fn state_matrix_with_linear_bearings(
+        &self,
+        stiffness_n_m: f64,
+        damping_n_s_m: f64,
+        speed_rad_s: f64,
+    ) -> Result<DMatrix<f64>> {
+        for (name, v) in [
+            ("bearings.stiffness_n_m", stiffness_n_m),
+            ("bearings.damping_n_s_m", damping_n_s_m),
+            ("speed_rad_s", speed_rad_s),
+        ] {
             if !v.is_finite() || (name != "speed_rad_s" && v < 0.0) {
-                return Err(RotorError::invalid(name, v, "must be finite (and >= 0 for bearing coefficients)"));
+                return Err(RotorError::invalid(
+                    name,
+                    v,
+                    "must be finite (and >= 0 for bearing coefficients)",
+                ));
             }
         }
         let n = self.n_dof();
@@ -154,7 +173,14 @@ impl Plant {
                 c_disc[(8 + 4 * plane + disc, n + d)] = 1.0;
             }
         }
-        Ok(Plant { a, b_current, b_force, c_sensor, c_disc, speed_rad_s })
+        Ok(Plant {
+            a,
+            b_current,
+            b_force,
+            c_sensor,
+            c_disc,
+            speed_rad_s,
+        })
     }
 
     pub fn n_states(&self) -> usize {
@@ -179,12 +205,19 @@ impl ClosedLoop {
         let mut a = DMatrix::zeros(np + nc, np + nc);
         // Eq. (16)
         a.view_mut((0, 0), (np, np)).copy_from(&plant.a);
-        a.view_mut((0, np), (np, nc)).copy_from(&(&plant.b_current * &controller.c));
-        a.view_mut((np, 0), (nc, np)).copy_from(&(&controller.b * &plant.c_sensor));
+        a.view_mut((0, np), (np, nc))
+            .copy_from(&(&plant.b_current * &controller.c));
+        a.view_mut((np, 0), (nc, np))
+            .copy_from(&(&controller.b * &plant.c_sensor));
         a.view_mut((np, np), (nc, nc)).copy_from(&controller.a);
         let mut b_force = DMatrix::zeros(np + nc, 8);
         b_force.view_mut((0, 0), (np, 8)).copy_from(&plant.b_force);
-        ClosedLoop { plant, controller, a, b_force }
+        ClosedLoop {
+            plant,
+            controller,
+            a,
+            b_force,
+        }
     }
 
     pub fn n_states(&self) -> usize {
@@ -218,7 +251,10 @@ impl ClosedLoop {
 
     /// Largest real part of the eigenvalues [1/s]; negative means stable.
     pub fn spectral_abscissa(&self) -> f64 {
-        self.eigenvalues().iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max)
+        self.eigenvalues()
+            .iter()
+            .map(|l| l.re)
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// Error naming the speed and the unstable eigenvalue if the loop is not
@@ -232,7 +268,10 @@ impl ClosedLoop {
         if worst.re >= 0.0 {
             return Err(RotorError::invalid(
                 "controller",
-                format!("eigenvalue {:.3}{:+.3}i rad/s at {} rad/s", worst.re, worst.im, self.plant.speed_rad_s),
+                format!(
+                    "eigenvalue {:.3}{:+.3}i rad/s at {} rad/s",
+                    worst.re, worst.im, self.plant.speed_rad_s
+                ),
                 "the closed loop is unstable with this controller",
             ));
         }

@@ -76,12 +76,20 @@ impl TransferFunction6 {
     fn validate(&self, field: &str) -> Result<()> {
         for (i, v) in self.numerator.iter().enumerate() {
             if !v.is_finite() {
-                return Err(RotorError::invalid(format!("{field}.numerator[{i}]"), v, "must be finite"));
+                return Err(RotorError::invalid(
+                    format!("{field}.numerator[{i}]"),
+                    v,
+                    "must be finite",
+                ));
             }
         }
         for (i, v) in self.denominator.iter().enumerate() {
             if !v.is_finite() {
-                return Err(RotorError::invalid(format!("{field}.denominator[{i}]"), v, "must be finite"));
+                return Err(RotorError::invalid(
+                    format!("{field}.denominator[{i}]"),
+                    v,
+                    "must be finite",
+                ));
             }
         }
         // Necessary for a stable monic polynomial (Routh-Hurwitz), and it
@@ -96,11 +104,14 @@ impl TransferFunction6 {
                 ));
             }
         }
-        if let Some(p) = self.poles().iter().find(|p| !(p.re < 0.0)) {
+        if let Some(p) = self.poles().iter().find(|p| p.re >= 0.0 || p.re.is_nan()) {
             return Err(RotorError::invalid(
                 format!("{field}.denominator"),
                 format!("{:?}", self.denominator),
-                format!("the controller itself must be stable, but it has the pole {:.4}{:+.4}i rad/s", p.re, p.im),
+                format!(
+                    "the controller itself must be stable, but it has the pole {:.4}{:+.4}i rad/s",
+                    p.re, p.im
+                ),
             ));
         }
         Ok(())
@@ -108,7 +119,9 @@ impl TransferFunction6 {
 }
 
 fn horner(c: &[f64; 6], s: Complex<f64>) -> Complex<f64> {
-    c.iter().rev().fold(Complex::new(0.0, 0.0), |acc, &ck| acc * s + ck)
+    c.iter()
+        .rev()
+        .fold(Complex::new(0.0, 0.0), |acc, &ck| acc * s + ck)
 }
 
 /// Multiplies polynomials given in ascending powers.
@@ -181,8 +194,17 @@ impl ControllerDesign {
         let d = self;
         let k = -d.gain;
         // PID: (s + eps + wi)/(s + eps) * (1 + s/wd)/(1 + s/(n wd))
-        let pid_num = poly_mul(&[d.integrator_leak_rad_s + d.integral_corner_rad_s, 1.0], &[1.0, 1.0 / d.derivative_corner_rad_s]);
-        let pid_den = poly_mul(&[d.integrator_leak_rad_s, 1.0], &[1.0, 1.0 / (d.derivative_filter_ratio * d.derivative_corner_rad_s)]);
+        let pid_num = poly_mul(
+            &[d.integrator_leak_rad_s + d.integral_corner_rad_s, 1.0],
+            &[1.0, 1.0 / d.derivative_corner_rad_s],
+        );
+        let pid_den = poly_mul(
+            &[d.integrator_leak_rad_s, 1.0],
+            &[
+                1.0,
+                1.0 / (d.derivative_filter_ratio * d.derivative_corner_rad_s),
+            ],
+        );
         let lead_num = [1.0, 1.0 / d.lead_corner_rad_s];
         let lead_den = [1.0, 1.0 / (d.lead_ratio * d.lead_corner_rad_s)];
         let wf2 = d.rolloff_rad_s * d.rolloff_rad_s;
@@ -192,7 +214,10 @@ impl ControllerDesign {
         let den = poly_mul(&poly_mul(&poly_mul(&pid_den, &lead_den), &lp_den), &bw_den);
         // Normalise to a monic denominator; the numerator carries K wf^2.
         let lead = den[6];
-        let mut tf = TransferFunction6 { numerator: [0.0; 6], denominator: [0.0; 6] };
+        let mut tf = TransferFunction6 {
+            numerator: [0.0; 6],
+            denominator: [0.0; 6],
+        };
         for i in 0..6 {
             tf.denominator[i] = den[i] / lead;
         }
@@ -223,13 +248,24 @@ impl ControllerSpec {
     /// The transfer function all four axes use, validated (finite, stable).
     pub fn transfer_function(&self) -> Result<TransferFunction6> {
         let tf = match (self.numerator, self.denominator) {
-            (Some(numerator), Some(denominator)) => TransferFunction6 { numerator, denominator },
+            (Some(numerator), Some(denominator)) => TransferFunction6 {
+                numerator,
+                denominator,
+            },
             (None, None) => self.design.unwrap_or_default().transfer_function(),
             (Some(_), None) => {
-                return Err(RotorError::invalid("controller.denominator", "missing", "`numerator` is given, so `denominator` [a0..a5] is needed too"))
+                return Err(RotorError::invalid(
+                    "controller.denominator",
+                    "missing",
+                    "`numerator` is given, so `denominator` [a0..a5] is needed too",
+                ))
             }
             (None, Some(_)) => {
-                return Err(RotorError::invalid("controller.numerator", "missing", "`denominator` is given, so `numerator` [c0..c5] is needed too"))
+                return Err(RotorError::invalid(
+                    "controller.numerator",
+                    "missing",
+                    "`denominator` is given, so `numerator` [c0..c5] is needed too",
+                ))
             }
         };
         tf.validate("controller")?;
@@ -265,8 +301,10 @@ impl ControllerStateSpace {
         for ax in 0..4 {
             let o = 6 * ax;
             a.view_mut((o, o), (6, 6)).copy_from(&a1);
-            b.view_mut((o, ax), (6, 1)).copy_from(&(&b1 * sensor_gain_v_m));
-            c.view_mut((ax, o), (1, 6)).copy_from(&(&c1 * amplifier_gain_a_v));
+            b.view_mut((o, ax), (6, 1))
+                .copy_from(&(&b1 * sensor_gain_v_m));
+            c.view_mut((ax, o), (1, 6))
+                .copy_from(&(&c1 * amplifier_gain_a_v));
         }
         ControllerStateSpace { a, b, c }
     }
@@ -313,7 +351,11 @@ mod tests {
 
     #[test]
     fn unstable_controller_is_refused_with_field_name() {
-        let spec = ControllerSpec { numerator: Some([1.0; 6]), denominator: Some([-1.0, 1.0, 1.0, 1.0, 1.0, 1.0]), design: None };
+        let spec = ControllerSpec {
+            numerator: Some([1.0; 6]),
+            denominator: Some([-1.0, 1.0, 1.0, 1.0, 1.0, 1.0]),
+            design: None,
+        };
         let err = spec.transfer_function().unwrap_err().to_string();
         assert!(err.contains("controller.denominator"), "{err}");
     }
@@ -328,7 +370,19 @@ mod more_tests {
         let d = ControllerDesign::default().transfer_function();
         let mut den = d.denominator;
         den[0] = -1.0;
-        let spec = ControllerSpec { numerator: Some(d.numerator), denominator: Some(den), design: None };
-        assert!(spec.transfer_function().is_err(), "{:?}", TransferFunction6 { numerator: d.numerator, denominator: den }.poles());
+        let spec = ControllerSpec {
+            numerator: Some(d.numerator),
+            denominator: Some(den),
+            design: None,
+        };
+        assert!(
+            spec.transfer_function().is_err(),
+            "{:?}",
+            TransferFunction6 {
+                numerator: d.numerator,
+                denominator: den
+            }
+            .poles()
+        );
     }
 }

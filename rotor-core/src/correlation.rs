@@ -29,17 +29,33 @@ pub fn stationary_covariance_discrete(f: &DMatrix<f64>, q: &DMatrix<f64>) -> Res
 
 /// Output correlations `R_yy(tau_j) = C P (e^{A^T dtau})^j C^T` for lags
 /// `j = 0..n_lags` spaced `dtau` apart (continuous system).
-pub fn output_correlations(p: &DMatrix<f64>, a: &DMatrix<f64>, c: &DMatrix<f64>, dtau: f64, n_lags: usize) -> Vec<DMatrix<f64>> {
+pub fn output_correlations(
+    p: &DMatrix<f64>,
+    a: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    dtau: f64,
+    n_lags: usize,
+) -> Vec<DMatrix<f64>> {
     let step = expm(&(a.transpose() * dtau));
     lagged(p, &step, c, n_lags)
 }
 
 /// Output correlations of a discrete system at lags of `j` samples.
-pub fn output_correlations_discrete(p: &DMatrix<f64>, f: &DMatrix<f64>, c: &DMatrix<f64>, n_lags: usize) -> Vec<DMatrix<f64>> {
+pub fn output_correlations_discrete(
+    p: &DMatrix<f64>,
+    f: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    n_lags: usize,
+) -> Vec<DMatrix<f64>> {
     lagged(p, &f.transpose(), c, n_lags)
 }
 
-fn lagged(p: &DMatrix<f64>, step_t: &DMatrix<f64>, c: &DMatrix<f64>, n_lags: usize) -> Vec<DMatrix<f64>> {
+fn lagged(
+    p: &DMatrix<f64>,
+    step_t: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    n_lags: usize,
+) -> Vec<DMatrix<f64>> {
     let mut out = Vec::with_capacity(n_lags + 1);
     // Carry C P (step^T)^j, then multiply C^T on the right.
     let mut cp = c * p;
@@ -58,7 +74,13 @@ fn lagged(p: &DMatrix<f64>, step_t: &DMatrix<f64>, c: &DMatrix<f64>, n_lags: usi
 /// `var = (1/n) sum_k [R_aa(k) R_bb(k) + R_ab(k + lag) R_ba(k - lag)]`,
 /// with the sum running over the lags the model provides (`r[j]` is the
 /// output correlation matrix at lag `j`; `R(-j) = R(j)^T`).
-pub fn correlation_standard_error(r: &[DMatrix<f64>], a: usize, b: usize, lag: usize, n: usize) -> f64 {
+pub fn correlation_standard_error(
+    r: &[DMatrix<f64>],
+    a: usize,
+    b: usize,
+    lag: usize,
+    n: usize,
+) -> f64 {
     let at = |k: isize, i: usize, j: usize| -> f64 {
         let m = k.unsigned_abs();
         if m >= r.len() {
@@ -78,4 +100,3 @@ pub fn correlation_standard_error(r: &[DMatrix<f64>], a: usize, b: usize, lag: u
     }
     (s / n as f64).max(0.0).sqrt()
 }
-

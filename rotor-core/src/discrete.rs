@@ -24,16 +24,31 @@ use crate::linalg::{expm, van_loan, zoh};
 /// Qd(d) Phi(d)^T`, `Phi(2d) = Phi(d)^2`, where nothing grows.
 ///
 /// Computed on the balanced system ([`crate::linalg::balance`]) and transformed back.
-pub fn noise_covariance(a: &DMatrix<f64>, q: &DMatrix<f64>, h: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+pub fn noise_covariance(
+    a: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    h: f64,
+) -> (DMatrix<f64>, DMatrix<f64>) {
     let (ab, dg) = balance(a);
     let (phi, qd) = noise_covariance_unbalanced(&ab, &scale_in(q, &dg), h);
     let phi = DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| phi[(i, j)] * dg[i] / dg[j]);
     (phi, scale_out(&qd, &dg))
 }
 
-fn noise_covariance_unbalanced(a: &DMatrix<f64>, q: &DMatrix<f64>, h: f64) -> (DMatrix<f64>, DMatrix<f64>) {
-    let norm = a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
-    let s = if norm * h > 0.5 { ((norm * h / 0.5).log2().ceil()) as i32 } else { 0 };
+fn noise_covariance_unbalanced(
+    a: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    h: f64,
+) -> (DMatrix<f64>, DMatrix<f64>) {
+    let norm = a
+        .column_iter()
+        .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let s = if norm * h > 0.5 {
+        ((norm * h / 0.5).log2().ceil()) as i32
+    } else {
+        0
+    };
     let d = h / 2f64.powi(s);
     let (mut phi, mut qd) = van_loan(a, q, d);
     for _ in 0..s {
@@ -93,7 +108,14 @@ impl ExactStep {
     /// One matrix exponential of `[[A, B_o, B_u], [0, ΩJ, 0], [0, 0, 0]] h`
     /// gives the state transition, the exact oscillator forcing and the
     /// zero-order-hold input matrix at once.
-    pub fn new(a: &DMatrix<f64>, b_input: &DMatrix<f64>, b_osc: &DMatrix<f64>, noise_q: &DMatrix<f64>, speed_rad_s: f64, h: f64) -> Result<ExactStep> {
+    pub fn new(
+        a: &DMatrix<f64>,
+        b_input: &DMatrix<f64>,
+        b_osc: &DMatrix<f64>,
+        noise_q: &DMatrix<f64>,
+        speed_rad_s: f64,
+        h: f64,
+    ) -> Result<ExactStep> {
         check_step(h)?;
         let n = a.nrows();
         let ni = b_input.ncols();
@@ -110,7 +132,15 @@ impl ExactStep {
         let gamma_input = e.view((0, n + 2), (n, ni)).into_owned();
         let (_, noise_cov) = noise_covariance(a, noise_q, h);
         let (noise_factor, noise_tail) = noise_factor(&noise_cov, NOISE_TAIL);
-        Ok(ExactStep { h, phi, gamma_input, gamma_osc, noise_cov, noise_factor, noise_tail })
+        Ok(ExactStep {
+            h,
+            phi,
+            gamma_input,
+            gamma_osc,
+            noise_cov,
+            noise_factor,
+            noise_tail,
+        })
     }
 }
 
@@ -163,7 +193,9 @@ pub fn noise_factor(q: &DMatrix<f64>, tail: f64) -> (DMatrix<f64>, f64) {
         if big <= 0.0 {
             break;
         }
-        let Some(p) = (0..n).find(|&i| r[(i, i)] >= big * (1.0 - PIVOT_BAND)) else { break };
+        let Some(p) = (0..n).find(|&i| r[(i, i)] >= big * (1.0 - PIVOT_BAND)) else {
+            break;
+        };
         let c = r.column(p) / r[(p, p)].sqrt();
         r -= &c * c.transpose();
         // The pivot's row and column are exactly zero in the exact Schur complement.
@@ -172,13 +204,21 @@ pub fn noise_factor(q: &DMatrix<f64>, tail: f64) -> (DMatrix<f64>, f64) {
         cols.push(c);
         rest = (0..n).map(|i| r[(i, i)].max(0.0)).sum();
     }
-    let l = if cols.is_empty() { DMatrix::zeros(n, 0) } else { DMatrix::from_columns(&cols) };
+    let l = if cols.is_empty() {
+        DMatrix::zeros(n, 0)
+    } else {
+        DMatrix::from_columns(&cols)
+    };
     (l, if total > 0.0 { rest / total } else { 0.0 })
 }
 
 fn check_step(h: f64) -> Result<()> {
     if !(h.is_finite() && h > 0.0) {
-        return Err(RotorError::invalid("step size h", h, "must be finite and > 0 s"));
+        return Err(RotorError::invalid(
+            "step size h",
+            h,
+            "must be finite and > 0 s",
+        ));
     }
     Ok(())
 }
@@ -226,7 +266,12 @@ pub fn oscillator(speed_rad_s: f64, t: f64) -> DVector<f64> {
 }
 
 /// Plant step for a given `h`, built from the plant and its excitation.
-pub fn plant_step(plant: &Plant, unbalance: &[Unbalance; 4], noise: &NoiseSpec, h: f64) -> Result<ExactStep> {
+pub fn plant_step(
+    plant: &Plant,
+    unbalance: &[Unbalance; 4],
+    noise: &NoiseSpec,
+    h: f64,
+) -> Result<ExactStep> {
     let b_osc = &plant.b_force * unbalance_force_map(unbalance, plant.speed_rad_s);
     let q = force_noise_q(&plant.b_force, noise.force_intensity_n2_s);
     ExactStep::new(&plant.a, &plant.b_current, &b_osc, &q, plant.speed_rad_s, h)
@@ -250,15 +295,32 @@ mod tests {
             for h in [1e-5, 1e-4, 1e-3] {
                 let s = plant_step(&plant, &sys.unbalance(), &sys.noise(), h).unwrap();
                 let (n, r) = s.noise_factor.shape();
-                let e = rel(&(&s.noise_factor * s.noise_factor.transpose()), &s.noise_cov);
-                eprintln!("{model:?} h = {h:e}: rank {r} of {n}, tail {:.1e}, L L^T vs Qd {e:.1e}", s.noise_tail);
+                let e = rel(
+                    &(&s.noise_factor * s.noise_factor.transpose()),
+                    &s.noise_cov,
+                );
+                eprintln!(
+                    "{model:?} h = {h:e}: rank {r} of {n}, tail {:.1e}, L L^T vs Qd {e:.1e}",
+                    s.noise_tail
+                );
                 assert!(e < 1e-12, "{model:?} h = {h}: L L^T vs Qd {e:e}");
-                assert!(s.noise_tail <= NOISE_TAIL, "{model:?} h = {h}: tail {}", s.noise_tail);
+                assert!(
+                    s.noise_tail <= NOISE_TAIL,
+                    "{model:?} h = {h}: tail {}",
+                    s.noise_tail
+                );
                 let residual = &s.noise_cov - &s.noise_factor * s.noise_factor.transpose();
                 let tail = residual.trace() / s.noise_cov.trace();
-                assert!((tail - s.noise_tail).abs() < 1e-14, "reported tail {} vs residual trace {tail}", s.noise_tail);
+                assert!(
+                    (tail - s.noise_tail).abs() < 1e-14,
+                    "reported tail {} vs residual trace {tail}",
+                    s.noise_tail
+                );
                 if model == Model::Full && h == 1e-4 {
-                    assert!(r < n, "the factor should drop the rounding-level directions: rank {r}");
+                    assert!(
+                        r < n,
+                        "the factor should drop the rounding-level directions: rank {r}"
+                    );
                 }
             }
         }
@@ -271,8 +333,13 @@ mod tests {
     fn loop_covariance_with_the_factor_equals_the_exact_one() {
         let sys = RotorAmbSystem::default_rotor().unwrap();
         let (ctrl, h) = (sys.controller(), 1e-4);
-        let noise = NoiseSpec { force_intensity_n2_s: sys.spec.noise.intensity_n2_s, sensor_intensity_m2_s: 0.0 };
-        let plant = sys.plant(Model::Full, sys.spec.operation.speed_rad_s).unwrap();
+        let noise = NoiseSpec {
+            force_intensity_n2_s: sys.spec.noise.intensity_n2_s,
+            sensor_intensity_m2_s: 0.0,
+        };
+        let plant = sys
+            .plant(Model::Full, sys.spec.operation.speed_rad_s)
+            .unwrap();
         let p = plant_step(&plant, &[Unbalance::default(); 4], &noise, h).unwrap();
         let c = ControllerStep::new(&ctrl, h).unwrap();
         let (np, nc) = (plant.n_states(), ctrl.a.nrows());
@@ -280,9 +347,11 @@ mod tests {
         let mut f = DMatrix::zeros(np + nc, np + nc);
         let mut g = DMatrix::zeros(np + nc, np);
         f.view_mut((0, 0), (np, np)).copy_from(&p.phi);
-        f.view_mut((0, np), (np, nc)).copy_from(&(&p.gamma_input * &ctrl.c));
+        f.view_mut((0, np), (np, nc))
+            .copy_from(&(&p.gamma_input * &ctrl.c));
         f.view_mut((np, 0), (nc, np)).copy_from(&(&gc_cs * &p.phi));
-        f.view_mut((np, np), (nc, nc)).copy_from(&(&c.phi + &gc_cs * &p.gamma_input * &ctrl.c));
+        f.view_mut((np, np), (nc, nc))
+            .copy_from(&(&c.phi + &gc_cs * &p.gamma_input * &ctrl.c));
         g.view_mut((0, 0), (np, np)).fill_with_identity();
         g.view_mut((np, 0), (nc, np)).copy_from(&gc_cs);
         let stationary = |qd: &DMatrix<f64>| {
@@ -291,17 +360,33 @@ mod tests {
         };
         let exact = stationary(&p.noise_cov);
         let got = stationary(&(&p.noise_factor * p.noise_factor.transpose()));
-        let cs = DMatrix::from_fn(4, np + nc, |i, j| if j < np { plant.c_sensor[(i, j)] } else { 0.0 });
-        let e_sensor = rel(&(&cs * &got * cs.transpose()), &(&cs * &exact * cs.transpose()));
-        let e_var = (0..np + nc).map(|i| ((got[(i, i)] - exact[(i, i)]) / exact[(i, i)]).abs()).fold(0.0, f64::max);
+        let cs = DMatrix::from_fn(4, np + nc, |i, j| {
+            if j < np {
+                plant.c_sensor[(i, j)]
+            } else {
+                0.0
+            }
+        });
+        let e_sensor = rel(
+            &(&cs * &got * cs.transpose()),
+            &(&cs * &exact * cs.transpose()),
+        );
+        let e_var = (0..np + nc)
+            .map(|i| ((got[(i, i)] - exact[(i, i)]) / exact[(i, i)]).abs())
+            .fold(0.0, f64::max);
         eprintln!("sensor covariance {e_sensor:.1e}, largest state variance change {e_var:.1e}");
-        assert!(e_sensor < 1e-8 && e_var < 1e-5, "sensor covariance {e_sensor:e}, state variance {e_var:e}");
+        assert!(
+            e_sensor < 1e-8 && e_var < 1e-5,
+            "sensor covariance {e_sensor:e}, state variance {e_var:e}"
+        );
     }
 
     #[test]
     fn factor_of_a_known_low_rank_covariance() {
         // Q = G G^T with G 10 x 3 of widely spread scales: rank 3 exactly.
-        let g = DMatrix::from_fn(10, 3, |i, j| ((i * 7 + j * 5) % 11) as f64 - 5.0 + 1e-3 * i as f64) * 1e-4;
+        let g = DMatrix::from_fn(10, 3, |i, j| {
+            ((i * 7 + j * 5) % 11) as f64 - 5.0 + 1e-3 * i as f64
+        }) * 1e-4;
         let q = &g * g.transpose();
         let (l, tail) = noise_factor(&q, NOISE_TAIL);
         assert_eq!(l.ncols(), 3);
@@ -319,8 +404,14 @@ mod tests {
     #[test]
     fn factor_is_continuous_in_the_step() {
         let sys = RotorAmbSystem::default_rotor().unwrap();
-        let plant = sys.plant(Model::Full, sys.spec.operation.speed_rad_s).unwrap();
-        let factor = |h: f64| plant_step(&plant, &sys.unbalance(), &sys.noise(), h).unwrap().noise_factor;
+        let plant = sys
+            .plant(Model::Full, sys.spec.operation.speed_rad_s)
+            .unwrap();
+        let factor = |h: f64| {
+            plant_step(&plant, &sys.unbalance(), &sys.noise(), h)
+                .unwrap()
+                .noise_factor
+        };
         for h in [1e-4, 5e-5, 2e-4] {
             let l = factor(h);
             for ulps in [1i64, -1, 1000] {

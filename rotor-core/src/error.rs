@@ -22,7 +22,11 @@ pub enum RotorError {
 }
 
 impl RotorError {
-    pub fn invalid(field: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> Self {
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl ToString,
+        reason: impl Into<String>,
+    ) -> Self {
         RotorError::InvalidParameter {
             field: field.into(),
             value: value.to_string(),

@@ -17,18 +17,18 @@
 //! - [`discrete`]: exact discretization for any step, and the sampled-data loop.
 //! - [`correlation`]: stationary correlations from the Ljapunov equation (Eq. 21).
 
-pub mod error;
-pub mod linalg;
-pub mod fe;
-pub mod spec;
 pub mod amb;
-pub mod controller;
-pub mod closed_loop;
-pub mod discrete;
-pub mod stepper;
-pub mod correlation;
-pub mod margins;
 pub mod analysis;
+pub mod closed_loop;
+pub mod controller;
+pub mod correlation;
+pub mod discrete;
+pub mod error;
+pub mod fe;
+pub mod linalg;
+pub mod margins;
+pub mod spec;
+pub mod stepper;
 pub mod system;
 
 pub use error::{Result, RotorError};

@@ -6,9 +6,9 @@
 //! output, closing the loop means `1 - T = 0`; we report `L = -T` so that the
 //! familiar negative-feedback reading (`1 + L`) holds.
 
+use crate::analysis::response::frequency_response;
 use crate::closed_loop::Plant;
 use crate::controller::ControllerStateSpace;
-use crate::analysis::response::frequency_response;
 use nalgebra::{Complex, DMatrix};
 
 /// Margins of one axis.
@@ -34,15 +34,27 @@ pub struct AxisMargins {
 /// Open-loop frequency response `L(jw)` of axis `axis` (0..4) on `w` [rad/s],
 /// evaluated through one balanced Hessenberg reduction
 /// ([`crate::analysis::response::frequency_response`]).
-pub fn loop_response(plant: &Plant, ctrl: &ControllerStateSpace, axis: usize, w: &[f64]) -> Vec<Complex<f64>> {
+pub fn loop_response(
+    plant: &Plant,
+    ctrl: &ControllerStateSpace,
+    axis: usize,
+    w: &[f64],
+) -> Vec<Complex<f64>> {
     let (a, b, c) = broken_loop(plant, ctrl, axis);
-    frequency_response(&a, &b, &c, w).into_iter().map(|t| -t[(0, 0)]).collect()
+    frequency_response(&a, &b, &c, w)
+        .into_iter()
+        .map(|t| -t[(0, 0)])
+        .collect()
 }
 
 /// State space of the loop broken at the current input of `axis`: the
 /// closed loop with that connection removed, input the injected current,
 /// output the controller's current for that axis.
-pub fn broken_loop(plant: &Plant, ctrl: &ControllerStateSpace, axis: usize) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+pub fn broken_loop(
+    plant: &Plant,
+    ctrl: &ControllerStateSpace,
+    axis: usize,
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let np = plant.n_states();
     let nc = ctrl.a.nrows();
     let n = np + nc;
@@ -50,11 +62,14 @@ pub fn broken_loop(plant: &Plant, ctrl: &ControllerStateSpace, axis: usize) -> (
     c_closed.row_mut(axis).fill(0.0);
     let mut a = DMatrix::zeros(n, n);
     a.view_mut((0, 0), (np, np)).copy_from(&plant.a);
-    a.view_mut((0, np), (np, nc)).copy_from(&(&plant.b_current * &c_closed));
-    a.view_mut((np, 0), (nc, np)).copy_from(&(&ctrl.b * &plant.c_sensor));
+    a.view_mut((0, np), (np, nc))
+        .copy_from(&(&plant.b_current * &c_closed));
+    a.view_mut((np, 0), (nc, np))
+        .copy_from(&(&ctrl.b * &plant.c_sensor));
     a.view_mut((np, np), (nc, nc)).copy_from(&ctrl.a);
     let mut b = DMatrix::zeros(n, 1);
-    b.view_mut((0, 0), (np, 1)).copy_from(&plant.b_current.column(axis));
+    b.view_mut((0, 0), (np, 1))
+        .copy_from(&plant.b_current.column(axis));
     let mut c = DMatrix::zeros(1, n);
     c.view_mut((0, np), (1, nc)).copy_from(&ctrl.c.row(axis));
     (a, b, c)
@@ -63,7 +78,9 @@ pub fn broken_loop(plant: &Plant, ctrl: &ControllerStateSpace, axis: usize) -> (
 /// Log-spaced frequency grid [rad/s].
 pub fn log_grid(w_min: f64, w_max: f64, n: usize) -> Vec<f64> {
     let (a, b) = (w_min.ln(), w_max.ln());
-    (0..n).map(|k| (a + (b - a) * k as f64 / (n - 1) as f64).exp()).collect()
+    (0..n)
+        .map(|k| (a + (b - a) * k as f64 / (n - 1) as f64).exp())
+        .collect()
 }
 
 /// Margins read off `L(jw)` on a dense grid, crossings refined linearly.

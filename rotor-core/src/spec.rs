@@ -11,9 +11,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, RotorError};
 pub use crate::amb::AmbSpec;
 pub use crate::controller::ControllerSpec;
+use crate::error::{Result, RotorError};
 
 mod paper;
 mod validate;

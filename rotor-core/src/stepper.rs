@@ -10,11 +10,11 @@ use crate::closed_loop::Plant;
 use crate::controller::ControllerStateSpace;
 use crate::discrete::{plant_step, ControllerStep, NoiseSpec, Unbalance};
 use crate::error::{Result, RotorError};
-use kernel::{AxisOutputMatrix, PageBuf, AxisStepMatrix, OutputMatrix, StepMatrix};
+use kernel::{AxisOutputMatrix, AxisStepMatrix, OutputMatrix, PageBuf, StepMatrix};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
-use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_distr::StandardNormal;
+use rand_xoshiro::Xoshiro256PlusPlus;
 
 /// Page offsets [bytes] of the steppers' state vectors ([`PageBuf`]): apart
 /// from each other and from the start of the matrices (offset 0), so the
@@ -34,9 +34,16 @@ const CACHE_LEN: usize = 4;
 /// change). Using the cached step is exact to 1e-12 relative in `h`.
 const SAME_STEP: f64 = 1e-12;
 
-fn cached<T>(cache: &mut Vec<(u64, T)>, h: f64, build: impl FnOnce() -> Result<T>) -> Result<usize> {
+fn cached<T>(
+    cache: &mut Vec<(u64, T)>,
+    h: f64,
+    build: impl FnOnce() -> Result<T>,
+) -> Result<usize> {
     let key = h.to_bits();
-    if let Some(i) = cache.iter().position(|(k, _)| (f64::from_bits(*k) - h).abs() <= SAME_STEP * h.abs()) {
+    if let Some(i) = cache
+        .iter()
+        .position(|(k, _)| (f64::from_bits(*k) - h).abs() <= SAME_STEP * h.abs())
+    {
         return Ok(i);
     }
     let value = build()?;
@@ -87,7 +94,12 @@ impl PlantState {
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut out = Vec::with_capacity(8 * (self.x.len() + 9) + 32);
         out.extend_from_slice(&(self.x.len() as u64).to_le_bytes());
-        for v in self.x.iter().chain(&self.currents_a).chain(&self.sensor_noise_m) {
+        for v in self
+            .x
+            .iter()
+            .chain(&self.currents_a)
+            .chain(&self.sensor_noise_m)
+        {
             out.extend_from_slice(&v.to_le_bytes());
         }
         out.extend_from_slice(&self.rng.words);
@@ -96,7 +108,13 @@ impl PlantState {
 
     /// Inverse of [`Self::to_bytes`]; refuses images of the wrong length.
     pub fn from_bytes(b: &[u8]) -> Result<PlantState> {
-        let bad = || RotorError::invalid("serialized plant state", format!("{} bytes", b.len()), "is not a plant state image");
+        let bad = || {
+            RotorError::invalid(
+                "serialized plant state",
+                format!("{} bytes", b.len()),
+                "is not a plant state image",
+            )
+        };
         let n = u64::from_le_bytes(b.get(..8).ok_or_else(bad)?.try_into().unwrap()) as usize;
         if n > 1 << 20 || b.len() != 8 + 8 * (n + 8) + 32 {
             return Err(bad());
@@ -107,7 +125,9 @@ impl PlantState {
             x: (0..n).map(f).collect(),
             currents_a: std::array::from_fn(|k| f(n + k)),
             sensor_noise_m: std::array::from_fn(|k| f(n + 4 + k)),
-            rng: RngState { words: b[o..o + 32].try_into().unwrap() },
+            rng: RngState {
+                words: b[o..o + 32].try_into().unwrap(),
+            },
         })
     }
 }
@@ -143,7 +163,12 @@ pub struct PlantStepper {
 }
 
 impl PlantStepper {
-    pub fn new(plant: Plant, unbalance: [Unbalance; 4], noise: NoiseSpec, seed: u64) -> PlantStepper {
+    pub fn new(
+        plant: Plant,
+        unbalance: [Unbalance; 4],
+        noise: NoiseSpec,
+        seed: u64,
+    ) -> PlantStepper {
         let n = plant.n_states();
         PlantStepper {
             sensor: OutputMatrix::new(&plant.c_sensor),
@@ -180,9 +205,17 @@ impl PlantStepper {
         let i = cached(&mut self.cache, h, || {
             let s = plant_step(plant, unb, noise, h)?;
             let fused = DMatrix::from_columns(
-                &s.phi.column_iter().chain(s.gamma_input.column_iter()).chain(s.gamma_osc.column_iter()).chain(s.noise_factor.column_iter()).collect::<Vec<_>>(),
+                &s.phi
+                    .column_iter()
+                    .chain(s.gamma_input.column_iter())
+                    .chain(s.gamma_osc.column_iter())
+                    .chain(s.noise_factor.column_iter())
+                    .collect::<Vec<_>>(),
             );
-            Ok(PlantStep { fused: StepMatrix::new(&fused), noise_rank: s.noise_factor.ncols() })
+            Ok(PlantStep {
+                fused: StepMatrix::new(&fused),
+                noise_rank: s.noise_factor.ncols(),
+            })
         })?;
         let s = &self.cache[i].1;
         let n = self.next_x.len();
@@ -204,7 +237,9 @@ impl PlantStepper {
         }
         self.update_outputs();
         if !self.next_x.iter().all(|v| v.is_finite()) {
-            return Err(RotorError::Numerical(format!("plant state became non-finite in the step from t = {t} s")));
+            return Err(RotorError::Numerical(format!(
+                "plant state became non-finite in the step from t = {t} s"
+            )));
         }
         Ok(())
     }
@@ -227,13 +262,22 @@ impl PlantStepper {
     }
 
     pub fn state(&self) -> PlantState {
-        PlantState { x: self.z[..self.n()].to_vec(), currents_a: self.currents_a, sensor_noise_m: self.sensor_noise_m, rng: rng_state(&self.rng) }
+        PlantState {
+            x: self.z[..self.n()].to_vec(),
+            currents_a: self.currents_a,
+            sensor_noise_m: self.sensor_noise_m,
+            rng: rng_state(&self.rng),
+        }
     }
 
     pub fn set_state(&mut self, s: &PlantState) -> Result<()> {
         let n = self.n();
         if s.x.len() != n {
-            return Err(RotorError::invalid("plant state", s.x.len(), format!("expected {n} states")));
+            return Err(RotorError::invalid(
+                "plant state",
+                s.x.len(),
+                format!("expected {n} states"),
+            ));
         }
         self.z[..n].copy_from_slice(&s.x);
         self.currents_a = s.currents_a;
@@ -265,7 +309,14 @@ pub struct ControllerStepper {
 impl ControllerStepper {
     pub fn new(ctrl: ControllerStateSpace) -> ControllerStepper {
         let n = ctrl.a.nrows();
-        ControllerStepper { output: AxisOutputMatrix::new(&ctrl.c), ctrl, cache: Vec::new(), z: PageBuf::zeros(n + 4, Z_OFFSET), next_x: PageBuf::zeros(n, NEXT_X_OFFSET), currents_a: [0.0; 4] }
+        ControllerStepper {
+            output: AxisOutputMatrix::new(&ctrl.c),
+            ctrl,
+            cache: Vec::new(),
+            z: PageBuf::zeros(n + 4, Z_OFFSET),
+            next_x: PageBuf::zeros(n, NEXT_X_OFFSET),
+            currents_a: [0.0; 4],
+        }
     }
 
     fn n(&self) -> usize {
@@ -282,8 +333,15 @@ impl ControllerStepper {
         let ctrl = &self.ctrl;
         let i = cached(&mut self.cache, h, || {
             let s = ControllerStep::new(ctrl, h)?;
-            let fused = DMatrix::from_columns(&s.phi.column_iter().chain(s.gamma.column_iter()).collect::<Vec<_>>());
-            Ok(CtrlStep { fused: AxisStepMatrix::new(&fused) })
+            let fused = DMatrix::from_columns(
+                &s.phi
+                    .column_iter()
+                    .chain(s.gamma.column_iter())
+                    .collect::<Vec<_>>(),
+            );
+            Ok(CtrlStep {
+                fused: AxisStepMatrix::new(&fused),
+            })
         })?;
         self.cache[i].1.fused.mul(&self.z, &mut self.next_x);
         let n = self.n();
@@ -309,7 +367,11 @@ impl ControllerStepper {
     pub fn set_states(&mut self, x: &[f64]) -> Result<()> {
         let n = self.n();
         if x.len() != n {
-            return Err(RotorError::invalid("controller state", x.len(), format!("expected {n} states")));
+            return Err(RotorError::invalid(
+                "controller state",
+                x.len(),
+                format!("expected {n} states"),
+            ));
         }
         self.z[..n].copy_from_slice(x);
         self.update_outputs();
@@ -345,8 +407,19 @@ pub struct SampledLoop {
 }
 
 impl SampledLoop {
-    pub fn new(plant: PlantStepper, controller: ControllerStepper, ordering: Ordering, h: f64) -> SampledLoop {
-        SampledLoop { plant, controller, ordering, h, k: 0 }
+    pub fn new(
+        plant: PlantStepper,
+        controller: ControllerStepper,
+        ordering: Ordering,
+        h: f64,
+    ) -> SampledLoop {
+        SampledLoop {
+            plant,
+            controller,
+            ordering,
+            h,
+            k: 0,
+        }
     }
 
     pub fn time(&self) -> f64 {
@@ -379,7 +452,13 @@ impl SampledLoop {
 /// The sampled loop as one discrete LTI system driven by noise only:
 /// `z_{k+1} = F z_k + e_k`, `E[e e^T] = Q`, with `z = [x_plant; x_ctrl]`
 /// sampled after each full communication step.
-pub fn sampled_loop_matrices(plant: &Plant, ctrl: &ControllerStateSpace, noise: &NoiseSpec, ordering: Ordering, h: f64) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+pub fn sampled_loop_matrices(
+    plant: &Plant,
+    ctrl: &ControllerStateSpace,
+    noise: &NoiseSpec,
+    ordering: Ordering,
+    h: f64,
+) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
     let none = [Unbalance::default(); 4];
     let p = plant_step(plant, &none, noise, h)?;
     let c = ControllerStep::new(ctrl, h)?;
@@ -400,7 +479,8 @@ pub fn sampled_loop_matrices(plant: &Plant, ctrl: &ControllerStateSpace, noise: 
         }
         Ordering::GaussSeidel => {
             f.view_mut((np, 0), (nc, np)).copy_from(&(&gc_cs * &p.phi));
-            f.view_mut((np, np), (nc, nc)).copy_from(&(&c.phi + &gc_cs * &gp_cc));
+            f.view_mut((np, np), (nc, nc))
+                .copy_from(&(&c.phi + &gc_cs * &gp_cc));
             g.view_mut((np, 0), (nc, np)).copy_from(&gc_cs);
         }
     }

@@ -35,7 +35,9 @@ impl RotorAmbSystem {
     /// operating speed.
     pub fn from_spec(spec: &RotorSpec) -> Result<RotorAmbSystem> {
         let system = RotorAmbSystem::without_loop_check(spec)?;
-        system.closed_loop(Model::Full, spec.operation.speed_rad_s)?.check_stable()?;
+        system
+            .closed_loop(Model::Full, spec.operation.speed_rad_s)?
+            .check_stable()?;
         Ok(system)
     }
 
@@ -48,17 +50,34 @@ impl RotorAmbSystem {
         let transfer_function = spec.controller.transfer_function()?;
         let speed = spec.operation.speed_rad_s;
         if !(speed.is_finite() && speed >= 0.0) {
-            return Err(RotorError::invalid("operation.speed_rad_s", speed, "must be finite and >= 0"));
+            return Err(RotorError::invalid(
+                "operation.speed_rad_s",
+                speed,
+                "must be finite and >= 0",
+            ));
         }
-        for (name, v) in [("noise.intensity_n2_s", spec.noise.intensity_n2_s), ("noise.sensor_noise_m2_s", spec.noise.sensor_noise_m2_s)] {
+        for (name, v) in [
+            ("noise.intensity_n2_s", spec.noise.intensity_n2_s),
+            ("noise.sensor_noise_m2_s", spec.noise.sensor_noise_m2_s),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(RotorError::invalid(name, v, "must be finite and >= 0"));
             }
         }
         for d in 0..4 {
-            for (name, v) in [("mass_eccentricity_kg_m", spec.unbalance.mass_eccentricity_kg_m[d]), ("phase_rad", spec.unbalance.phase_rad[d])] {
+            for (name, v) in [
+                (
+                    "mass_eccentricity_kg_m",
+                    spec.unbalance.mass_eccentricity_kg_m[d],
+                ),
+                ("phase_rad", spec.unbalance.phase_rad[d]),
+            ] {
                 if !v.is_finite() || (name == "mass_eccentricity_kg_m" && v < 0.0) {
-                    return Err(RotorError::invalid(format!("unbalance.{name}[{d}]"), v, "must be finite (and >= 0 for the mass eccentricity)"));
+                    return Err(RotorError::invalid(
+                        format!("unbalance.{name}[{d}]"),
+                        v,
+                        "must be finite (and >= 0 for the mass eccentricity)",
+                    ));
                 }
             }
         }
@@ -72,9 +91,19 @@ impl RotorAmbSystem {
             g: mats.g,
             k: mats.k,
             disc_dofs: std::array::from_fn(|i| [dof(discs[i], Dof::Y), dof(discs[i], Dof::Z)]),
-            bearing_dofs: [dof(bearings[0], Dof::Y), dof(bearings[1], Dof::Y), dof(bearings[0], Dof::Z), dof(bearings[1], Dof::Z)],
+            bearing_dofs: [
+                dof(bearings[0], Dof::Y),
+                dof(bearings[1], Dof::Y),
+                dof(bearings[0], Dof::Z),
+                dof(bearings[1], Dof::Z),
+            ],
         };
-        Ok(RotorAmbSystem { spec: spec.clone(), rotor, full, transfer_function })
+        Ok(RotorAmbSystem {
+            spec: spec.clone(),
+            rotor,
+            full,
+            transfer_function,
+        })
     }
 
     /// The default rotor (`rotors/default.toml`).
@@ -92,7 +121,10 @@ impl RotorAmbSystem {
     /// for the full model (disc dampers + beta K*).
     pub fn reduced(&self) -> Result<Mechanical> {
         let discs = self.rotor.disc_nodes();
-        let masters: Vec<usize> = discs.iter().flat_map(|&n| (0..4).map(move |k| 4 * n + k)).collect();
+        let masters: Vec<usize> = discs
+            .iter()
+            .flat_map(|&n| (0..4).map(move |k| 4 * n + k))
+            .collect();
         let k = Mechanical::condense_stiffness(&self.full.k, &masters)?;
         let mut m = DMatrix::zeros(16, 16);
         let mut g = DMatrix::zeros(16, 16);
@@ -131,20 +163,33 @@ impl RotorAmbSystem {
     }
 
     pub fn controller(&self) -> ControllerStateSpace {
-        ControllerStateSpace::new(&self.transfer_function, self.spec.amb.sensor_gain_v_m, self.spec.amb.amplifier_gain_a_v)
+        ControllerStateSpace::new(
+            &self.transfer_function,
+            self.spec.amb.sensor_gain_v_m,
+            self.spec.amb.amplifier_gain_a_v,
+        )
     }
 
     pub fn closed_loop(&self, model: Model, speed_rad_s: f64) -> Result<ClosedLoop> {
-        Ok(ClosedLoop::new(self.plant(model, speed_rad_s)?, self.controller()))
+        Ok(ClosedLoop::new(
+            self.plant(model, speed_rad_s)?,
+            self.controller(),
+        ))
     }
 
     pub fn unbalance(&self) -> [Unbalance; 4] {
         let u = &self.spec.unbalance;
-        std::array::from_fn(|d| Unbalance { mass_eccentricity_kg_m: u.mass_eccentricity_kg_m[d], phase_rad: u.phase_rad[d] })
+        std::array::from_fn(|d| Unbalance {
+            mass_eccentricity_kg_m: u.mass_eccentricity_kg_m[d],
+            phase_rad: u.phase_rad[d],
+        })
     }
 
     pub fn noise(&self) -> NoiseSpec {
-        NoiseSpec { force_intensity_n2_s: self.spec.noise.intensity_n2_s, sensor_intensity_m2_s: self.spec.noise.sensor_noise_m2_s }
+        NoiseSpec {
+            force_intensity_n2_s: self.spec.noise.intensity_n2_s,
+            sensor_intensity_m2_s: self.spec.noise.sensor_noise_m2_s,
+        }
     }
 
     /// Noise intensity matrix `W` of the 8 disc forces [N^2 s].
@@ -154,11 +199,21 @@ impl RotorAmbSystem {
 
     /// The seeded plant stepper at the operating speed (what the plant FMU runs).
     pub fn plant_stepper(&self, model: Model) -> Result<PlantStepper> {
-        Ok(PlantStepper::new(self.plant(model, self.spec.operation.speed_rad_s)?, self.unbalance(), self.noise(), self.spec.noise.seed))
+        Ok(PlantStepper::new(
+            self.plant(model, self.spec.operation.speed_rad_s)?,
+            self.unbalance(),
+            self.noise(),
+            self.spec.noise.seed,
+        ))
     }
 
     /// The sampled-data loop with communication step `h` [s].
     pub fn sampled_loop(&self, model: Model, ordering: Ordering, h: f64) -> Result<SampledLoop> {
-        Ok(SampledLoop::new(self.plant_stepper(model)?, ControllerStepper::new(self.controller()), ordering, h))
+        Ok(SampledLoop::new(
+            self.plant_stepper(model)?,
+            ControllerStepper::new(self.controller()),
+            ordering,
+            h,
+        ))
     }
 }

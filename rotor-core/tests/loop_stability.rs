@@ -13,7 +13,10 @@ fn default_loop_is_stable_from_standstill_to_1_5_times_running_speed() {
         let speed = 472.0 * k as f64 / 59.0;
         let cl = sys.closed_loop(Model::Full, speed).unwrap();
         let abscissa = cl.spectral_abscissa();
-        assert!(abscissa < -1.0, "speed {speed} rad/s: spectral abscissa {abscissa} 1/s");
+        assert!(
+            abscissa < -1.0,
+            "speed {speed} rad/s: spectral abscissa {abscissa} 1/s"
+        );
     }
 }
 
@@ -27,7 +30,10 @@ fn default_loop_has_iso_14839_zone_a_margins_on_every_axis() {
         for (axis, name) in AXES.iter().enumerate() {
             let m = axis_margins(name, &w, &loop_response(&plant, &ctrl, axis, &w));
             assert!(m.phase_margin_deg > 45.0, "{speed} rad/s {m:?}");
-            assert!(m.gain_margin_up_db > 6.0 && m.gain_margin_down_db > 6.0, "{speed} rad/s {m:?}");
+            assert!(
+                m.gain_margin_up_db > 6.0 && m.gain_margin_down_db > 6.0,
+                "{speed} rad/s {m:?}"
+            );
             assert!(m.sensitivity_peak < 3.0, "{speed} rad/s {m:?}");
         }
     }
@@ -44,13 +50,23 @@ fn margins_agree_with_eigenvalues_when_the_gain_is_scaled() {
     let m = axis_margins("y1", &w, &loop_response(&plant, &base.controller(), 0, &w));
     let up = 10f64.powf(m.gain_margin_up_db / 20.0);
     let down = 10f64.powf(-m.gain_margin_down_db / 20.0);
-    for (scale, stable) in [(up * 0.97, true), (up * 1.03, false), (down * 1.03, true), (down * 0.97, false)] {
+    for (scale, stable) in [
+        (up * 0.97, true),
+        (up * 1.03, false),
+        (down * 1.03, true),
+        (down * 0.97, false),
+    ] {
         let mut ctrl = base.controller();
         // Only the broken axis: the margin is measured with the others closed.
         let mut row = ctrl.c.row_mut(0);
         row *= scale;
         let cl = rotor_core::closed_loop::ClosedLoop::new(plant.clone(), ctrl);
-        assert_eq!(cl.spectral_abscissa() < 0.0, stable, "scale {scale}: abscissa {}", cl.spectral_abscissa());
+        assert_eq!(
+            cl.spectral_abscissa() < 0.0,
+            stable,
+            "scale {scale}: abscissa {}",
+            cl.spectral_abscissa()
+        );
     }
 }
 
@@ -58,8 +74,16 @@ fn margins_agree_with_eigenvalues_when_the_gain_is_scaled() {
 fn closed_loop_has_the_papers_state_counts() {
     let sys = RotorAmbSystem::default_rotor().unwrap();
     let cl = sys.closed_loop(Model::Full, 315.0).unwrap();
-    assert_eq!(cl.plant.n_states(), 48, "Eq. (12): 48 plant states for 6 nodes");
-    assert_eq!(cl.with_unbalance_states().nrows(), 80, "Eq. (16): 80 states");
+    assert_eq!(
+        cl.plant.n_states(),
+        48,
+        "Eq. (12): 48 plant states for 6 nodes"
+    );
+    assert_eq!(
+        cl.with_unbalance_states().nrows(),
+        80,
+        "Eq. (16): 80 states"
+    );
     let red = sys.closed_loop(Model::Reduced, 315.0).unwrap();
     assert_eq!(red.n_states(), 56, "Eq. (19): 56 states");
     assert!(red.spectral_abscissa() < 0.0);
@@ -87,7 +111,12 @@ fn reduced_stiffness_gives_the_full_models_static_deflection_at_the_discs() {
     let xf = kf.lu().solve(&ff).unwrap();
     let xr = kr.lu().solve(&fr).unwrap();
     for (df, dr) in full.force_dofs().iter().zip(red.force_dofs()) {
-        assert!((xf[*df] - xr[dr]).abs() < 1e-10 * xf.amax(), "{} vs {}", xf[*df], xr[dr]);
+        assert!(
+            (xf[*df] - xr[dr]).abs() < 1e-10 * xf.amax(),
+            "{} vs {}",
+            xf[*df],
+            xr[dr]
+        );
     }
 }
 
@@ -139,11 +168,14 @@ impl IndependentLoop {
         let s = Complex::new(0.0, w);
         let z = &self.k + &self.m * (s * s) + &self.d * s;
         let n = z.nrows();
-        let e = DMatrix::from_fn(n, 4, |r, col| Complex::new(if r == self.bearings[col] { 1.0 } else { 0.0 }, 0.0));
+        let e = DMatrix::from_fn(n, 4, |r, col| {
+            Complex::new(if r == self.bearings[col] { 1.0 } else { 0.0 }, 0.0)
+        });
         let x = z.lu().solve(&e).unwrap();
         let p = DMatrix::from_fn(4, 4, |r, col| x[(self.bearings[r], col)] * (-self.km_i));
         let amb = &self.sys.spec.amb;
-        let ks = self.sys.transfer_function.eval(s) * (amb.sensor_gain_v_m * amb.amplifier_gain_a_v);
+        let ks =
+            self.sys.transfer_function.eval(s) * (amb.sensor_gain_v_m * amb.amplifier_gain_a_v);
         let mut pi = DMatrix::<Complex<f64>>::identity(4, 4);
         pi[(axis, axis)] = Complex::new(0.0, 0.0);
         let lhs = DMatrix::<Complex<f64>>::identity(4, 4) - &p * &pi * ks;
@@ -171,7 +203,11 @@ fn documented_margins_are_recomputed_by_an_independent_route() {
     // README "Margins" table (from `diagnose controller`, which runs at 0,
     // the running speed and 1.5 times it): phase margin [deg] at [Hz], gain
     // margins up / down [dB], sensitivity peak. Every axis alike.
-    let documented = [(0.0, 56.9, 134.0, 19.5, 10.0, 1.34), (315.0, 57.9, 134.0, 19.8, 10.0, 1.34), (472.5, 59.1, 134.0, 20.0, 10.0, 1.34)];
+    let documented = [
+        (0.0, 56.9, 134.0, 19.5, 10.0, 1.34),
+        (315.0, 57.9, 134.0, 19.8, 10.0, 1.34),
+        (472.5, 59.1, 134.0, 20.0, 10.0, 1.34),
+    ];
     let sys = RotorAmbSystem::default_rotor().unwrap();
     assert_eq!(sys.spec.operation.speed_rad_s, 315.0);
     let w = log_grid(1.0, 2e5, 8000);
@@ -221,14 +257,43 @@ fn documented_margins_are_recomputed_by_an_independent_route() {
             let pm_hz = pm_w / (2.0 * std::f64::consts::PI);
             eprintln!("{speed} rad/s {name}: PM {pm:.3} deg at {pm_hz:.2} Hz, GM +{up:.3} / -{down:.3} dB, S peak {s_peak:.4}");
             let ctx = format!("{speed} rad/s {name}: PM {pm} deg at {pm_hz} Hz, GM +{up} / -{down} dB, S peak {s_peak}");
-            assert!((pm - pm_doc).abs() <= 0.1, "phase margin: documented {pm_doc} deg; {ctx}");
-            assert!((pm_hz - pm_hz_doc).abs() <= 0.5, "crossover: documented {pm_hz_doc} Hz; {ctx}");
-            assert!((up - up_doc).abs() <= 0.05, "upper gain margin: documented +{up_doc} dB; {ctx}");
-            assert!((down - down_doc).abs() <= 0.05, "lower gain margin: documented -{down_doc} dB; {ctx}");
-            assert!((s_peak - s_doc).abs() <= 0.005, "sensitivity peak: documented {s_doc}; {ctx}");
+            assert!(
+                (pm - pm_doc).abs() <= 0.1,
+                "phase margin: documented {pm_doc} deg; {ctx}"
+            );
+            assert!(
+                (pm_hz - pm_hz_doc).abs() <= 0.5,
+                "crossover: documented {pm_hz_doc} Hz; {ctx}"
+            );
+            assert!(
+                (up - up_doc).abs() <= 0.05,
+                "upper gain margin: documented +{up_doc} dB; {ctx}"
+            );
+            assert!(
+                (down - down_doc).abs() <= 0.05,
+                "lower gain margin: documented -{down_doc} dB; {ctx}"
+            );
+            assert!(
+                (s_peak - s_doc).abs() <= 0.005,
+                "sensitivity peak: documented {s_doc}; {ctx}"
+            );
             // And the library's grid reading agrees with the refined one.
-            let lib = axis_margins(name, &w, &loop_response(&sys.plant(Model::Full, speed).unwrap(), &sys.controller(), axis, &w));
-            assert!((lib.phase_margin_deg - pm).abs() < 0.01 && (lib.gain_margin_up_db - up).abs() < 0.01 && (lib.gain_margin_down_db - down).abs() < 0.01, "library {lib:?}; {ctx}");
+            let lib = axis_margins(
+                name,
+                &w,
+                &loop_response(
+                    &sys.plant(Model::Full, speed).unwrap(),
+                    &sys.controller(),
+                    axis,
+                    &w,
+                ),
+            );
+            assert!(
+                (lib.phase_margin_deg - pm).abs() < 0.01
+                    && (lib.gain_margin_up_db - up).abs() < 0.01
+                    && (lib.gain_margin_down_db - down).abs() < 0.01,
+                "library {lib:?}; {ctx}"
+            );
         }
     }
 }

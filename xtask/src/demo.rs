@@ -8,32 +8,80 @@ use std::process::Command;
 
 use crate::test::run;
 
-pub fn run_demo(root: &Path, target: &Path, build_fmus: impl Fn() -> Result<(), String>) -> Result<(), String> {
+pub fn run_demo(
+    root: &Path,
+    target: &Path,
+    build_fmus: impl Fn() -> Result<(), String>,
+) -> Result<(), String> {
     let out = root.join("out/demo");
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     build_fmus()?;
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    run(Command::new(&cargo).current_dir(root).args(["build", "--release", "-p", "diagnose", "-p", "cosim"]))?;
+    run(Command::new(&cargo).current_dir(root).args([
+        "build",
+        "--release",
+        "-p",
+        "diagnose",
+        "-p",
+        "cosim",
+    ]))?;
     let diagnose = target.join("release/diagnose");
     let cosim = target.join("release/cosim");
     let svg = |name: &str| out.join(name).display().to_string();
     run(Command::new(&diagnose).args(["controller", "--plot", &svg("controller.svg")]))?;
-    run(Command::new(&diagnose).args(["campbell", "--speeds", "0:472:48", "--plot", &svg("campbell.svg")]))?;
-    run(Command::new(&diagnose).args(["unbalance", "--speeds", "20:472:114", "--plot", &svg("unbalance.svg")]))?;
+    run(Command::new(&diagnose).args([
+        "campbell",
+        "--speeds",
+        "0:472:48",
+        "--plot",
+        &svg("campbell.svg"),
+    ]))?;
+    run(Command::new(&diagnose).args([
+        "unbalance",
+        "--speeds",
+        "20:472:114",
+        "--plot",
+        &svg("unbalance.svg"),
+    ]))?;
     let runs = out.join("runs");
     // 60 s records keep the demo in minutes on two cores; the campaign file's
     // own 100 s (or --duration 500) sharpen the statistics (README).
-    run(Command::new(&cosim).current_dir(root).arg("run").arg("scenarios/paper.toml").arg("--out").arg(&runs).args(["--duration", "60"]))?;
-    run(Command::new(&diagnose).arg("report").arg(&runs).arg("--train-on-healthy").arg("--plots").arg(out.join("msd")))?;
+    run(Command::new(&cosim)
+        .current_dir(root)
+        .arg("run")
+        .arg("scenarios/paper.toml")
+        .arg("--out")
+        .arg(&runs)
+        .args(["--duration", "60"]))?;
+    run(Command::new(&diagnose)
+        .arg("report")
+        .arg(&runs)
+        .arg("--train-on-healthy")
+        .arg("--plots")
+        .arg(out.join("msd")))?;
     // Past the paper: Eq. (23)-(26) by least squares, stiffness loss per segment.
-    let healthy: Vec<_> = (1..=6).map(|k| runs.join(format!("healthy-seed{k}.csv"))).collect();
-    let mut tests: Vec<_> = ["healthy-test", "healthy-test-mesh-s1", "healthy-test-mesh-s3"].iter().map(|n| runs.join(format!("{n}.csv"))).collect();
+    let healthy: Vec<_> = (1..=6)
+        .map(|k| runs.join(format!("healthy-seed{k}.csv")))
+        .collect();
+    let mut tests: Vec<_> = [
+        "healthy-test",
+        "healthy-test-mesh-s1",
+        "healthy-test-mesh-s3",
+    ]
+    .iter()
+    .map(|n| runs.join(format!("{n}.csv")))
+    .collect();
     for seg in ["s1", "s2", "s3"] {
         for pos in ["near-left", "centre", "near-right"] {
             tests.push(runs.join(format!("paper-{seg}-{pos}.csv")));
         }
     }
-    run(Command::new(&diagnose).arg("compat").arg("--healthy").args(&healthy).arg("--").args(&tests))?;
+    run(Command::new(&diagnose)
+        .arg("compat")
+        .arg("--healthy")
+        .args(&healthy)
+        .arg("--")
+        .args(&tests))?;
     println!("\nplots and results in {}", out.display());
     Ok(())
 }

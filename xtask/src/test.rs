@@ -10,7 +10,9 @@ use std::process::Command;
 /// Runs a command, echoing it; a non-zero exit is an error.
 pub fn run(cmd: &mut Command) -> Result<(), String> {
     println!("\n==> {cmd:?}");
-    let status = cmd.status().map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
+    let status = cmd
+        .status()
+        .map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
     if status.success() {
         Ok(())
     } else {
@@ -35,16 +37,43 @@ pub fn ensure_venv(root: &Path) -> Result<PathBuf, String> {
         return Ok(python);
     }
     run(Command::new("python3").args(["-m", "venv"]).arg(&venv))?;
-    run(Command::new(&python).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"]).arg(&req))?;
+    run(Command::new(&python)
+        .args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+            "-r",
+        ])
+        .arg(&req))?;
     std::fs::write(&stamp, wanted).map_err(|e| format!("{}: {e}", stamp.display()))?;
     Ok(python)
 }
 
-pub fn run_tests(root: &Path, target: &Path, build_fmus: impl Fn() -> Result<(), String>) -> Result<(), String> {
+pub fn run_tests(
+    root: &Path,
+    target: &Path,
+    build_fmus: impl Fn() -> Result<(), String>,
+) -> Result<(), String> {
+    // Style first: a formatting or lint failure should not wait for the
+    // long tests (the README's test command is CI's).
+    run(cargo(root).args(["fmt", "--all", "--check"]))?;
+    run(cargo(root).args([
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--release",
+        "--",
+        "-D",
+        "warnings",
+    ]))?;
     let python = ensure_venv(root)?;
     build_fmus()?;
     run(cargo(root).args(["build", "--release", "--workspace", "--bins"]))?;
-    run(cargo(root).args(["test", "--release", "--workspace"]).env("ROTOR_PYTHON", &python))?;
+    run(cargo(root)
+        .args(["test", "--release", "--workspace"])
+        .env("ROTOR_PYTHON", &python))?;
     let mut pytest = Command::new(&python);
     pytest
         .current_dir(root)

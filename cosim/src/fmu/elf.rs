@@ -43,29 +43,43 @@ pub fn check(bytes: &[u8]) -> Result<(), String> {
         return Err("is not an ELF shared library (no \\x7fELF magic)".into());
     }
     if bytes.len() < EHDR_LEN {
-        return Err(format!("is truncated: the ELF header needs {EHDR_LEN} bytes, file has {len} bytes"));
+        return Err(format!(
+            "is truncated: the ELF header needs {EHDR_LEN} bytes, file has {len} bytes"
+        ));
     }
     if bytes[4] != 2 {
-        return Err(format!("is not a 64-bit ELF file (EI_CLASS = {})", bytes[4]));
+        return Err(format!(
+            "is not a 64-bit ELF file (EI_CLASS = {})",
+            bytes[4]
+        ));
     }
     if bytes[5] != 1 {
-        return Err(format!("is not a little-endian ELF file (EI_DATA = {})", bytes[5]));
+        return Err(format!(
+            "is not a little-endian ELF file (EI_DATA = {})",
+            bytes[5]
+        ));
     }
     let machine = u16_at(bytes, 18);
     if let Some((want, name)) = host_machine() {
         if machine != want {
-            return Err(format!("is built for ELF machine {machine}, not {name} ({want})"));
+            return Err(format!(
+                "is built for ELF machine {machine}, not {name} ({want})"
+            ));
         }
     }
     let (phoff, shoff) = (u64_at(bytes, 32), u64_at(bytes, 40));
     let (phentsize, phnum) = (u64::from(u16_at(bytes, 54)), u64::from(u16_at(bytes, 56)));
     let (shentsize, shnum) = (u64::from(u16_at(bytes, 58)), u64::from(u16_at(bytes, 60)));
     if phnum > 0 && phentsize < PHDR_LEN {
-        return Err(format!("has a corrupt ELF header (program header size {phentsize} < {PHDR_LEN})"));
+        return Err(format!(
+            "has a corrupt ELF header (program header size {phentsize} < {PHDR_LEN})"
+        ));
     }
     let table_end = phoff.saturating_add(phentsize * phnum);
     if table_end > len {
-        return Err(format!("is truncated: the program header table ends at byte {table_end}, file has {len} bytes"));
+        return Err(format!(
+            "is truncated: the program header table ends at byte {table_end}, file has {len} bytes"
+        ));
     }
     for i in 0..phnum {
         // phoff + i * phentsize + PHDR_LEN <= table_end <= len: in bounds.
@@ -73,7 +87,9 @@ pub fn check(bytes: &[u8]) -> Result<(), String> {
         let (offset, filesz) = (u64_at(bytes, at + 8), u64_at(bytes, at + 32));
         let end = offset.saturating_add(filesz);
         if end > len {
-            return Err(format!("is truncated: segment {i} ends at byte {end}, file has {len} bytes"));
+            return Err(format!(
+                "is truncated: segment {i} ends at byte {end}, file has {len} bytes"
+            ));
         }
     }
     // e_shnum = 0 with a table means more than 0xff00 sections (the count
@@ -81,7 +97,9 @@ pub fn check(bytes: &[u8]) -> Result<(), String> {
     let sections = if shnum == 0 && shoff != 0 { 1 } else { shnum };
     let sh_end = shoff.saturating_add(shentsize * sections);
     if shoff != 0 && sh_end > len {
-        return Err(format!("is truncated: the section header table ends at byte {sh_end}, file has {len} bytes"));
+        return Err(format!(
+            "is truncated: the section header table ends at byte {sh_end}, file has {len} bytes"
+        ));
     }
     Ok(())
 }
@@ -117,11 +135,26 @@ mod tests {
 
     #[test]
     fn truncation_and_wrong_headers_are_named() {
-        assert_eq!(check(&image(219, 100, 0)), Err("is truncated: segment 0 ends at byte 220, file has 219 bytes".into()));
-        assert_eq!(check(&image(399, 100, 272)), Err("is truncated: the section header table ends at byte 400, file has 399 bytes".into()));
-        assert!(check(&image(100, 0, 0)).unwrap_err().contains("program header table ends at byte 120"));
-        assert!(check(&image(40, 0, 0)).unwrap_err().contains("the ELF header needs 64 bytes"));
-        assert!(check(b"PK\x03\x04 a zip").unwrap_err().contains("not an ELF"));
+        assert_eq!(
+            check(&image(219, 100, 0)),
+            Err("is truncated: segment 0 ends at byte 220, file has 219 bytes".into())
+        );
+        assert_eq!(
+            check(&image(399, 100, 272)),
+            Err(
+                "is truncated: the section header table ends at byte 400, file has 399 bytes"
+                    .into()
+            )
+        );
+        assert!(check(&image(100, 0, 0))
+            .unwrap_err()
+            .contains("program header table ends at byte 120"));
+        assert!(check(&image(40, 0, 0))
+            .unwrap_err()
+            .contains("the ELF header needs 64 bytes"));
+        assert!(check(b"PK\x03\x04 a zip")
+            .unwrap_err()
+            .contains("not an ELF"));
         let mut b = image(400, 100, 272);
         b[4] = 1;
         assert!(check(&b).unwrap_err().contains("not a 64-bit"));

@@ -17,14 +17,22 @@ pub struct Library(sys::Fmi2Binding);
 impl Library {
     pub fn load(path: &Path) -> std::result::Result<Library, String> {
         // SAFETY: loading an FMU runs its initialisers; that is what an FMU is for.
-        let lib = unsafe { libloading::Library::new(path) }.map_err(|e| format!("cannot load {}: {e}", path.display()))?;
-        let b = unsafe { sys::Fmi2Binding::from_library(lib) }.map_err(|e| format!("cannot bind {}: {e}", path.display()))?;
+        let lib = unsafe { libloading::Library::new(path) }
+            .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
+        let b = unsafe { sys::Fmi2Binding::from_library(lib) }
+            .map_err(|e| format!("cannot bind {}: {e}", path.display()))?;
         let required = [
             ("fmi2Instantiate", b.fmi2Instantiate.is_ok()),
             ("fmi2FreeInstance", b.fmi2FreeInstance.is_ok()),
             ("fmi2SetupExperiment", b.fmi2SetupExperiment.is_ok()),
-            ("fmi2EnterInitializationMode", b.fmi2EnterInitializationMode.is_ok()),
-            ("fmi2ExitInitializationMode", b.fmi2ExitInitializationMode.is_ok()),
+            (
+                "fmi2EnterInitializationMode",
+                b.fmi2EnterInitializationMode.is_ok(),
+            ),
+            (
+                "fmi2ExitInitializationMode",
+                b.fmi2ExitInitializationMode.is_ok(),
+            ),
             ("fmi2Terminate", b.fmi2Terminate.is_ok()),
             ("fmi2SetReal", b.fmi2SetReal.is_ok()),
             ("fmi2GetReal", b.fmi2GetReal.is_ok()),
@@ -34,9 +42,17 @@ impl Library {
             ("fmi2GetBoolean", b.fmi2GetBoolean.is_ok()),
             ("fmi2DoStep", b.fmi2DoStep.is_ok()),
         ];
-        let missing: Vec<&str> = required.iter().filter(|(_, ok)| !ok).map(|(n, _)| *n).collect();
+        let missing: Vec<&str> = required
+            .iter()
+            .filter(|(_, ok)| !ok)
+            .map(|(n, _)| *n)
+            .collect();
         if !missing.is_empty() {
-            return Err(format!("binary {} lacks FMI 2 functions: {}", path.display(), missing.join(", ")));
+            return Err(format!(
+                "binary {} lacks FMI 2 functions: {}",
+                path.display(),
+                missing.join(", ")
+            ));
         }
         Ok(Library(b))
     }
@@ -55,7 +71,9 @@ fn file_uri(dir: &Path) -> String {
     let mut uri = String::from("file://");
     for b in abs.to_string_lossy().bytes() {
         match b {
-            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' => uri.push(b as char),
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' => {
+                uri.push(b as char)
+            }
             _ => uri.push_str(&format!("%{b:02X}")),
         }
     }
@@ -67,7 +85,14 @@ fn c_string(s: &str, what: &str) -> Result<CString> {
 }
 
 impl<'a> Instance<'a> {
-    pub fn new(lib: &'a Library, md: &super::ModelDescription, name: &str, resources: &Path, sink: Box<LogSink>, logging_on: bool) -> Result<Instance<'a>> {
+    pub fn new(
+        lib: &'a Library,
+        md: &super::ModelDescription,
+        name: &str,
+        resources: &Path,
+        sink: Box<LogSink>,
+        logging_on: bool,
+    ) -> Result<Instance<'a>> {
         let lib = &lib.0;
         let callbacks = Box::new(sys::fmi2CallbackFunctions {
             logger: Some(log::cosim_fmi2_logger),
@@ -76,21 +101,52 @@ impl<'a> Instance<'a> {
             stepFinished: None,
             componentEnvironment: sink.as_env(),
         });
-        let (cname, guid, uri) = (c_string(name, "instance name")?, c_string(&md.token, "guid")?, c_string(&file_uri(resources), "resource path")?);
+        let (cname, guid, uri) = (
+            c_string(name, "instance name")?,
+            c_string(&md.token, "guid")?,
+            c_string(&file_uri(resources), "resource path")?,
+        );
         // SAFETY: valid C strings and callbacks that outlive the component.
-        let c = unsafe { lib.fmi2Instantiate(cname.as_ptr(), sys::fmi2Type_fmi2CoSimulation, guid.as_ptr(), uri.as_ptr(), &*callbacks, 0, i32::from(logging_on)) };
+        let c = unsafe {
+            lib.fmi2Instantiate(
+                cname.as_ptr(),
+                sys::fmi2Type_fmi2CoSimulation,
+                guid.as_ptr(),
+                uri.as_ptr(),
+                &*callbacks,
+                0,
+                i32::from(logging_on),
+            )
+        };
         if c.is_null() {
             let msgs = sink.take_recent();
-            return Err(Error::bad_input(format!("fmi2Instantiate of {} failed{}", md.model_name, if msgs.is_empty() { String::new() } else { format!(": {}", msgs.join("; ")) })));
+            return Err(Error::bad_input(format!(
+                "fmi2Instantiate of {} failed{}",
+                md.model_name,
+                if msgs.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {}", msgs.join("; "))
+                }
+            )));
         }
-        Ok(Instance { lib, c, _callbacks: callbacks, sink })
+        Ok(Instance {
+            lib,
+            c,
+            _callbacks: callbacks,
+            sink,
+        })
     }
 
     fn check(&self, function: &'static str, status: sys::fmi2Status) -> FmiResult<()> {
         if status == sys::fmi2Status_fmi2OK || status == sys::fmi2Status_fmi2Warning {
             return Ok(());
         }
-        Err(FmiError { function, status: log::status_name(status), messages: self.sink.take_recent() })
+        Err(FmiError {
+            function,
+            status: log::status_name(status),
+            messages: self.sink.take_recent(),
+        })
     }
 }
 
@@ -120,10 +176,17 @@ impl Slave for Instance<'_> {
                 self.check("fmi2SetInteger", s)
             }
             (VarType::Boolean, Value::Bool(v)) => {
-                let s = unsafe { self.lib.fmi2SetBoolean(self.c, vr.as_ptr(), 1, &i32::from(v)) };
+                let s = unsafe {
+                    self.lib
+                        .fmi2SetBoolean(self.c, vr.as_ptr(), 1, &i32::from(v))
+                };
                 self.check("fmi2SetBoolean", s)
             }
-            _ => Err(FmiError { function: "fmi2Set*", status: "not attempted", messages: vec![format!("{} cannot take {value:?}", var.name)] }),
+            _ => Err(FmiError {
+                function: "fmi2Set*",
+                status: "not attempted",
+                messages: vec![format!("{} cannot take {value:?}", var.name)],
+            }),
         }
     }
 
@@ -138,26 +201,37 @@ impl Slave for Instance<'_> {
             VarType::Int32 | VarType::Enumeration => {
                 let mut v = 0;
                 let s = unsafe { self.lib.fmi2GetInteger(self.c, vr.as_ptr(), 1, &mut v) };
-                self.check("fmi2GetInteger", s).map(|_| Value::I64(v.into()))
+                self.check("fmi2GetInteger", s)
+                    .map(|_| Value::I64(v.into()))
             }
             VarType::Boolean => {
                 let mut v = 0;
                 let s = unsafe { self.lib.fmi2GetBoolean(self.c, vr.as_ptr(), 1, &mut v) };
                 self.check("fmi2GetBoolean", s).map(|_| Value::Bool(v != 0))
             }
-            _ => Err(FmiError { function: "fmi2Get*", status: "not attempted", messages: vec![format!("type of {} not supported", var.name)] }),
+            _ => Err(FmiError {
+                function: "fmi2Get*",
+                status: "not attempted",
+                messages: vec![format!("type of {} not supported", var.name)],
+            }),
         }
     }
 
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult<()> {
         debug_assert_eq!(vrs.len(), values.len());
-        let s = unsafe { self.lib.fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        let s = unsafe {
+            self.lib
+                .fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
         self.check("fmi2SetReal", s)
     }
 
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> FmiResult<()> {
         debug_assert_eq!(vrs.len(), values.len());
-        let s = unsafe { self.lib.fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+        let s = unsafe {
+            self.lib
+                .fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        };
         self.check("fmi2GetReal", s)
     }
 

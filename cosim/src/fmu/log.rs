@@ -35,11 +35,19 @@ pub fn status_name(status: c_uint) -> &'static str {
 
 impl LogSink {
     pub fn new(label: String, verbose: bool) -> Box<LogSink> {
-        Box::new(LogSink { label, verbose, recent: Mutex::new(VecDeque::new()) })
+        Box::new(LogSink {
+            label,
+            verbose,
+            recent: Mutex::new(VecDeque::new()),
+        })
     }
 
     pub fn message(&self, status: c_uint, category: &str, text: &str) {
-        let line = format!("[{}] {category} ({}): {text}", self.label, status_name(status));
+        let line = format!(
+            "[{}] {category} ({}): {text}",
+            self.label,
+            status_name(status)
+        );
         let serious = status == 1 || status >= 3;
         if serious {
             if let Ok(mut q) = self.recent.lock() {
@@ -58,7 +66,10 @@ impl LogSink {
 
     /// The kept messages (oldest first), emptied.
     pub fn take_recent(&self) -> Vec<String> {
-        self.recent.lock().map(|mut q| q.drain(..).collect()).unwrap_or_default()
+        self.recent
+            .lock()
+            .map(|mut q| q.drain(..).collect())
+            .unwrap_or_default()
     }
 
     pub fn as_env(&self) -> *mut c_void {
@@ -76,12 +87,20 @@ fn text(p: *const c_char) -> String {
 
 /// # Safety
 /// `env` is null or the address of a live [`LogSink`].
-unsafe fn deliver(env: *mut c_void, status: c_uint, category: *const c_char, message: *const c_char) {
+unsafe fn deliver(
+    env: *mut c_void,
+    status: c_uint,
+    category: *const c_char,
+    message: *const c_char,
+) {
     let (category, message) = (text(category), text(message));
     // A panic must not unwind into the FMU's C frames.
     let _ = std::panic::catch_unwind(|| match unsafe { (env as *const LogSink).as_ref() } {
         Some(sink) => sink.message(status, &category, &message),
-        None => crate::ui::eprintln(&format!("[fmu] {category} ({}): {message}", status_name(status))),
+        None => crate::ui::eprintln(&format!(
+            "[fmu] {category} ({}): {message}",
+            status_name(status)
+        )),
     });
 }
 
@@ -90,7 +109,13 @@ unsafe fn deliver(env: *mut c_void, status: c_uint, category: *const c_char, mes
 /// # Safety
 /// Called by the FMU through the C shim with the environment we gave it.
 #[no_mangle]
-pub unsafe extern "C" fn cosim_fmi2_log_sink(env: *mut c_void, _instance: *const c_char, status: c_uint, category: *const c_char, message: *const c_char) {
+pub unsafe extern "C" fn cosim_fmi2_log_sink(
+    env: *mut c_void,
+    _instance: *const c_char,
+    status: c_uint,
+    category: *const c_char,
+    message: *const c_char,
+) {
     unsafe { deliver(env, status, category, message) }
 }
 
@@ -98,13 +123,25 @@ pub unsafe extern "C" fn cosim_fmi2_log_sink(env: *mut c_void, _instance: *const
 ///
 /// # Safety
 /// Called by the FMU with the instance environment we gave it.
-pub unsafe extern "C" fn fmi3_log_message(env: *mut c_void, status: c_uint, category: *const c_char, message: *const c_char) {
+pub unsafe extern "C" fn fmi3_log_message(
+    env: *mut c_void,
+    status: c_uint,
+    category: *const c_char,
+    message: *const c_char,
+) {
     unsafe { deliver(env, status, category, message) }
 }
 
 extern "C" {
     /// The variadic FMI 2 logger of logger.c.
-    pub fn cosim_fmi2_logger(env: *mut c_void, instance: *const c_char, status: c_uint, category: *const c_char, message: *const c_char, ...);
+    pub fn cosim_fmi2_logger(
+        env: *mut c_void,
+        instance: *const c_char,
+        status: c_uint,
+        category: *const c_char,
+        message: *const c_char,
+        ...
+    );
     pub fn cosim_fmi2_calloc(n: usize, size: usize) -> *mut c_void;
     pub fn cosim_fmi2_free(p: *mut c_void);
 }

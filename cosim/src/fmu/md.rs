@@ -148,7 +148,9 @@ fn attrs(e: &BytesStart) -> std::result::Result<HashMap<String, String>, String>
     for a in e.attributes() {
         let a = a.map_err(|e| format!("bad attribute: {e}"))?;
         let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
-        let value = a.normalized_value(quick_xml::XmlVersion::Implicit1_0).map_err(|e| format!("bad attribute {key}: {e}"))?;
+        let value = a
+            .normalized_value(quick_xml::XmlVersion::Implicit1_0)
+            .map_err(|e| format!("bad attribute {key}: {e}"))?;
         out.insert(key, value.into_owned());
     }
     Ok(out)
@@ -156,7 +158,11 @@ fn attrs(e: &BytesStart) -> std::result::Result<HashMap<String, String>, String>
 
 fn float_attr(a: &HashMap<String, String>, key: &str) -> std::result::Result<Option<f64>, String> {
     a.get(key)
-        .map(|s| s.trim().parse::<f64>().map_err(|_| format!("DefaultExperiment {key}=\"{s}\" is not a number")))
+        .map(|s| {
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("DefaultExperiment {key}=\"{s}\" is not a number"))
+        })
         .transpose()
 }
 
@@ -169,7 +175,12 @@ fn parse(xml: &str) -> std::result::Result<ModelDescription, String> {
     let mut scalar: Option<HashMap<String, String>> = None;
     let mut last_fmi3: Option<usize> = None;
     loop {
-        let ev = reader.read_event().map_err(|e| format!("not well-formed XML at byte {}: {e}", reader.error_position()))?;
+        let ev = reader.read_event().map_err(|e| {
+            format!(
+                "not well-formed XML at byte {}: {e}",
+                reader.error_position()
+            )
+        })?;
         let (start, empty) = match &ev {
             Event::Start(e) => (Some(e.clone()), false),
             Event::Empty(e) => (Some(e.clone()), true),
@@ -188,15 +199,29 @@ fn parse(xml: &str) -> std::result::Result<ModelDescription, String> {
         let tag = String::from_utf8_lossy(e.local_name().as_ref()).into_owned();
         let a = attrs(&e)?;
         if tag == "fmiModelDescription" {
-            let fmi_version = a.get("fmiVersion").cloned().ok_or("fmiModelDescription has no fmiVersion")?;
+            let fmi_version = a
+                .get("fmiVersion")
+                .cloned()
+                .ok_or("fmiModelDescription has no fmiVersion")?;
             let fmi_major = match fmi_version.split('.').next() {
                 Some("2") => 2,
                 Some("3") => 3,
-                _ => return Err(format!("fmiVersion \"{fmi_version}\" is not supported (FMI 2.0 and 3.0 are)")),
+                _ => {
+                    return Err(format!(
+                        "fmiVersion \"{fmi_version}\" is not supported (FMI 2.0 and 3.0 are)"
+                    ))
+                }
             };
-            let token_key = if fmi_major == 2 { "guid" } else { "instantiationToken" };
+            let token_key = if fmi_major == 2 {
+                "guid"
+            } else {
+                "instantiationToken"
+            };
             md = Some(ModelDescription {
-                token: a.get(token_key).cloned().ok_or_else(|| format!("fmiModelDescription has no {token_key}"))?,
+                token: a
+                    .get(token_key)
+                    .cloned()
+                    .ok_or_else(|| format!("fmiModelDescription has no {token_key}"))?,
                 model_name: a.get("modelName").cloned().unwrap_or_default(),
                 generation_tool: a.get("generationTool").cloned(),
                 fmi_version,
@@ -209,7 +234,9 @@ fn parse(xml: &str) -> std::result::Result<ModelDescription, String> {
             continue;
         }
         let Some(m) = md.as_mut() else {
-            return Err(format!("root element is <{tag}>, expected <fmiModelDescription>"));
+            return Err(format!(
+                "root element is <{tag}>, expected <fmiModelDescription>"
+            ));
         };
         match tag.as_str() {
             "CoSimulation" => m.cs_model_identifier = a.get("modelIdentifier").cloned(),
@@ -240,7 +267,10 @@ fn parse(xml: &str) -> std::result::Result<ModelDescription, String> {
                     }
                 };
                 let v = variable(ty, &base, &a, m.fmi_major)?;
-                if m.by_name.insert(v.name.clone(), m.variables.len()).is_some() {
+                if m.by_name
+                    .insert(v.name.clone(), m.variables.len())
+                    .is_some()
+                {
                     return Err(format!("variable \"{}\" is declared twice", v.name));
                 }
                 m.variables.push(v);
@@ -253,18 +283,33 @@ fn parse(xml: &str) -> std::result::Result<ModelDescription, String> {
 
 /// `base` holds name, causality, ...; `ty_attrs` start, min, max, unit
 /// (the same map in FMI 3, the type child's in FMI 2).
-fn variable(ty: VarType, base: &HashMap<String, String>, ty_attrs: &HashMap<String, String>, major: u8) -> std::result::Result<Variable, String> {
+fn variable(
+    ty: VarType,
+    base: &HashMap<String, String>,
+    ty_attrs: &HashMap<String, String>,
+    major: u8,
+) -> std::result::Result<Variable, String> {
     let name = base.get("name").cloned().ok_or("a variable has no name")?;
     let vr = base
         .get("valueReference")
         .and_then(|s| s.trim().parse::<u32>().ok())
         .ok_or_else(|| format!("variable \"{name}\" has no valid valueReference"))?;
-    let default_variability = if major == 3 && !matches!(ty, VarType::Float64 | VarType::Float32) { "discrete" } else { "continuous" };
+    let default_variability = if major == 3 && !matches!(ty, VarType::Float64 | VarType::Float32) {
+        "discrete"
+    } else {
+        "continuous"
+    };
     Ok(Variable {
         vr,
         ty,
-        causality: base.get("causality").cloned().unwrap_or_else(|| "local".into()),
-        variability: base.get("variability").cloned().unwrap_or_else(|| default_variability.into()),
+        causality: base
+            .get("causality")
+            .cloned()
+            .unwrap_or_else(|| "local".into()),
+        variability: base
+            .get("variability")
+            .cloned()
+            .unwrap_or_else(|| default_variability.into()),
         start: ty_attrs.get("start").cloned(),
         min: ty_attrs.get("min").cloned(),
         max: ty_attrs.get("max").cloned(),
@@ -282,15 +327,32 @@ mod tests {
     #[test]
     fn parses_both_versions_of_the_committed_descriptions() {
         for (dir, major) in [("fmi2", 2), ("fmi3", 3)] {
-            let path = format!("{}/../modelDescription/{dir}/RotorAmb.xml", env!("CARGO_MANIFEST_DIR"));
-            let md = ModelDescription::parse(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
+            let path = format!(
+                "{}/../modelDescription/{dir}/RotorAmb.xml",
+                env!("CARGO_MANIFEST_DIR")
+            );
+            let md =
+                ModelDescription::parse(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
             assert_eq!(md.fmi_major, major);
             assert_eq!(md.cs_model_identifier.as_deref(), Some("RotorAmb"));
             let v = md.variable("current_y1").unwrap();
-            assert_eq!((v.vr, v.causality.as_str(), v.ty), (100, "input", VarType::Float64));
+            assert_eq!(
+                (v.vr, v.causality.as_str(), v.ty),
+                (100, "input", VarType::Float64)
+            );
             let seed = md.variable("noise_seed").unwrap();
-            assert_eq!(seed.ty, if major == 2 { VarType::Int32 } else { VarType::UInt64 });
-            assert_eq!(md.variable("fault_segment").unwrap().max.as_deref(), Some("3"));
+            assert_eq!(
+                seed.ty,
+                if major == 2 {
+                    VarType::Int32
+                } else {
+                    VarType::UInt64
+                }
+            );
+            assert_eq!(
+                md.variable("fault_segment").unwrap().max.as_deref(),
+                Some("3")
+            );
         }
     }
 

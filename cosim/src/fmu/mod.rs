@@ -111,10 +111,18 @@ fn platform(major: u8) -> (String, &'static str) {
         "linux"
     };
     if major == 2 {
-        let bits = if cfg!(target_pointer_width = "64") { "64" } else { "32" };
+        let bits = if cfg!(target_pointer_width = "64") {
+            "64"
+        } else {
+            "32"
+        };
         (format!("{os}{bits}"), ext)
     } else {
-        let arch = if cfg!(target_arch = "aarch64") { "aarch64" } else { "x86_64" };
+        let arch = if cfg!(target_arch = "aarch64") {
+            "aarch64"
+        } else {
+            "x86_64"
+        };
         (format!("{arch}-{os}"), ext)
     }
 }
@@ -124,14 +132,25 @@ impl Fmu {
     /// checks that it is FMI `version` Co-Simulation.
     pub fn open(path: &Path, role: &str, version: u8) -> Result<Fmu> {
         let what = format!("{role} FMU {}", path.display());
-        let archive = std::fs::read(path).map_err(|e| Error::bad_input(format!("{what}: cannot open ({e}); build the FMUs with `cargo xtask fmu`")))?;
+        let archive = std::fs::read(path).map_err(|e| {
+            Error::bad_input(format!(
+                "{what}: cannot open ({e}); build the FMUs with `cargo xtask fmu`"
+            ))
+        })?;
         let digest = crate::output::sidecar::fnv1a64(&archive);
-        let dir = tempfile::Builder::new().prefix("cosim-fmu-").tempdir().map_err(|e| Error::output(format!("cannot create a temporary directory: {e}")))?;
-        let mut zip = zip::ZipArchive::new(std::io::Cursor::new(archive)).map_err(|e| Error::bad_input(format!("{what}: not a valid FMU (zip archive): {e}")))?;
-        zip.extract(dir.path()).map_err(|e| Error::bad_input(format!("{what}: cannot unpack: {e}")))?;
+        let dir = tempfile::Builder::new()
+            .prefix("cosim-fmu-")
+            .tempdir()
+            .map_err(|e| Error::output(format!("cannot create a temporary directory: {e}")))?;
+        let mut zip = zip::ZipArchive::new(std::io::Cursor::new(archive))
+            .map_err(|e| Error::bad_input(format!("{what}: not a valid FMU (zip archive): {e}")))?;
+        zip.extract(dir.path())
+            .map_err(|e| Error::bad_input(format!("{what}: cannot unpack: {e}")))?;
         let md_path = dir.path().join("modelDescription.xml");
-        let xml = std::fs::read(&md_path).map_err(|_| Error::bad_input(format!("{what}: has no modelDescription.xml")))?;
-        let xml = String::from_utf8(xml).map_err(|_| Error::bad_input(format!("{what}: modelDescription.xml is not UTF-8")))?;
+        let xml = std::fs::read(&md_path)
+            .map_err(|_| Error::bad_input(format!("{what}: has no modelDescription.xml")))?;
+        let xml = String::from_utf8(xml)
+            .map_err(|_| Error::bad_input(format!("{what}: modelDescription.xml is not UTF-8")))?;
         let md = ModelDescription::parse(&xml, &format!("{what}: modelDescription.xml"))?;
         if md.fmi_major != version {
             return Err(Error::bad_input(format!(
@@ -139,25 +158,52 @@ impl Fmu {
                 md.fmi_version, md.fmi_major
             )));
         }
-        let id = md.cs_model_identifier.clone().ok_or_else(|| Error::bad_input(format!("{what}: does not support Co-Simulation (no <CoSimulation> element)")))?;
+        let id = md.cs_model_identifier.clone().ok_or_else(|| {
+            Error::bad_input(format!(
+                "{what}: does not support Co-Simulation (no <CoSimulation> element)"
+            ))
+        })?;
         let (plat, ext) = platform(version);
-        let lib = dir.path().join("binaries").join(&plat).join(format!("{id}.{ext}"));
+        let lib = dir
+            .path()
+            .join("binaries")
+            .join(&plat)
+            .join(format!("{id}.{ext}"));
         if !lib.exists() {
             let have: Vec<String> = std::fs::read_dir(dir.path().join("binaries"))
-                .map(|d| d.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect())
+                .map(|d| {
+                    d.filter_map(|e| e.ok())
+                        .map(|e| e.file_name().to_string_lossy().into_owned())
+                        .collect()
+                })
                 .unwrap_or_default();
             return Err(Error::bad_input(format!("{what}: no binary binaries/{plat}/{id}.{ext} for this platform (platforms in the archive: {})", if have.is_empty() { "none".into() } else { have.join(", ") })));
         }
         // ELF platforms only: a truncated library would SIGBUS inside dlopen.
         if cfg!(all(unix, not(target_os = "macos"))) {
-            let bytes = std::fs::read(&lib).map_err(|e| Error::bad_input(format!("{what}: cannot read binaries/{plat}/{id}.{ext}: {e}")))?;
-            elf::check(&bytes).map_err(|m| Error::bad_input(format!("{what}: binaries/{plat}/{id}.{ext} {m}")))?;
+            let bytes = std::fs::read(&lib).map_err(|e| {
+                Error::bad_input(format!(
+                    "{what}: cannot read binaries/{plat}/{id}.{ext}: {e}"
+                ))
+            })?;
+            elf::check(&bytes)
+                .map_err(|m| Error::bad_input(format!("{what}: binaries/{plat}/{id}.{ext} {m}")))?;
         }
         let binary = match version {
-            2 => Binary::V2(Box::new(fmi2::Library::load(&lib).map_err(|e| Error::bad_input(format!("{what}: {e}")))?)),
-            _ => Binary::V3(Box::new(fmi3::Library::load(&lib).map_err(|e| Error::bad_input(format!("{what}: {e}")))?)),
+            2 => Binary::V2(Box::new(
+                fmi2::Library::load(&lib).map_err(|e| Error::bad_input(format!("{what}: {e}")))?,
+            )),
+            _ => Binary::V3(Box::new(
+                fmi3::Library::load(&lib).map_err(|e| Error::bad_input(format!("{what}: {e}")))?,
+            )),
         };
-        Ok(Fmu { path: path.to_path_buf(), md, dir, binary, digest })
+        Ok(Fmu {
+            path: path.to_path_buf(),
+            md,
+            dir,
+            binary,
+            digest,
+        })
     }
 
     pub fn resources_dir(&self) -> PathBuf {
@@ -165,11 +211,30 @@ impl Fmu {
     }
 
     /// A new Co-Simulation instance; `label` prefixes its log messages.
-    pub fn instantiate(&self, instance_name: &str, label: String, verbose: bool) -> Result<Box<dyn Slave + '_>> {
+    pub fn instantiate(
+        &self,
+        instance_name: &str,
+        label: String,
+        verbose: bool,
+    ) -> Result<Box<dyn Slave + '_>> {
         let sink = log::LogSink::new(label, verbose);
         let slave: Box<dyn Slave + '_> = match &self.binary {
-            Binary::V2(lib) => Box::new(fmi2::Instance::new(lib, &self.md, instance_name, &self.resources_dir(), sink, verbose)?),
-            Binary::V3(lib) => Box::new(fmi3::Instance::new(lib, &self.md, instance_name, &self.resources_dir(), sink, verbose)?),
+            Binary::V2(lib) => Box::new(fmi2::Instance::new(
+                lib,
+                &self.md,
+                instance_name,
+                &self.resources_dir(),
+                sink,
+                verbose,
+            )?),
+            Binary::V3(lib) => Box::new(fmi3::Instance::new(
+                lib,
+                &self.md,
+                instance_name,
+                &self.resources_dir(),
+                sink,
+                verbose,
+            )?),
         };
         Ok(slave)
     }

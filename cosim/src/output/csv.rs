@@ -35,8 +35,13 @@ impl Csv {
             let _ = write!(head, ",\"{}\"", h.replace('"', "\"\""));
         }
         head.push('\n');
-        w.write_all(head.as_bytes()).map_err(|e| output_io(path, e))?;
-        Ok(Csv { path: path.to_path_buf(), w, line: String::with_capacity(32 * (headers.len() + 1)) })
+        w.write_all(head.as_bytes())
+            .map_err(|e| output_io(path, e))?;
+        Ok(Csv {
+            path: path.to_path_buf(),
+            w,
+            line: String::with_capacity(32 * (headers.len() + 1)),
+        })
     }
 
     pub fn row(&mut self, t: f64, values: &[f64]) -> Result<()> {
@@ -47,13 +52,18 @@ impl Csv {
             number(&mut self.line, v);
         }
         self.line.push('\n');
-        self.w.write_all(self.line.as_bytes()).map_err(|e| output_io(&self.path, e))
+        self.w
+            .write_all(self.line.as_bytes())
+            .map_err(|e| output_io(&self.path, e))
     }
 
     /// Flushes and syncs: after this the file is complete on disk.
     pub fn finish(self) -> Result<()> {
         let path = self.path.clone();
-        let file = self.w.into_inner().map_err(|e| output_io(&path, e.error()))?;
+        let file = self
+            .w
+            .into_inner()
+            .map_err(|e| output_io(&path, e.error()))?;
         file.sync_all().map_err(|e| output_io(&path, e))
     }
 }
@@ -67,7 +77,13 @@ mod tests {
             x ^= x << 13;
             x ^= x >> 7;
             x ^= x << 17;
-            let v = if i < 10 { [0.0, -0.0, 1.0, 1e-5, 0.0001, 1e300, 5e-324, 0.1, 1e16, 123456.0][i] } else { f64::from_bits(x) };
+            let v = if i < 10 {
+                [
+                    0.0, -0.0, 1.0, 1e-5, 0.0001, 1e300, 5e-324, 0.1, 1e16, 123456.0,
+                ][i]
+            } else {
+                f64::from_bits(x)
+            };
             if !v.is_finite() {
                 continue;
             }

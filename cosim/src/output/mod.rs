@@ -20,13 +20,31 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    pub fn create(dir: &Path, case: &Case, columns: &[Column], models: [&str; 2], metadata: BTreeMap<String, String>) -> Result<Recorder> {
+    pub fn create(
+        dir: &Path,
+        case: &Case,
+        columns: &[Column],
+        models: [&str; 2],
+        metadata: BTreeMap<String, String>,
+    ) -> Result<Recorder> {
         let headers: Vec<String> = columns.iter().map(|c| c.header.clone()).collect();
-        let csv = case.format.csv().then(|| csv::Csv::create(&dir.join(format!("{}.csv", case.name)), &headers)).transpose()?;
+        let csv = case
+            .format
+            .csv()
+            .then(|| csv::Csv::create(&dir.join(format!("{}.csv", case.name)), &headers))
+            .transpose()?;
         let mcap = case
             .format
             .mcap()
-            .then(|| mcap::Mcap::create(&dir.join(format!("{}.mcap", case.name)), columns, models, case.mcap_compression, metadata))
+            .then(|| {
+                mcap::Mcap::create(
+                    &dir.join(format!("{}.mcap", case.name)),
+                    columns,
+                    models,
+                    case.mcap_compression,
+                    metadata,
+                )
+            })
             .transpose()?;
         Ok(Recorder { csv, mcap, rows: 0 })
     }

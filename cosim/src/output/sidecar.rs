@@ -35,7 +35,10 @@ pub fn output_paths(dir: &Path, case: &Case) -> Vec<PathBuf> {
 pub fn true_fault(plant: &BTreeMap<String, Value>) -> Value {
     let num = |k: &str| plant.get(k).and_then(Value::as_f64);
     let segment = num("fault_segment").unwrap_or(0.0) as i64;
-    let (xi_s, xi_b) = (num("fault_xi_s").unwrap_or(1.0), num("fault_xi_b").unwrap_or(1.0));
+    let (xi_s, xi_b) = (
+        num("fault_xi_s").unwrap_or(1.0),
+        num("fault_xi_b").unwrap_or(1.0),
+    );
     if segment == 0 || (xi_s == 1.0 && xi_b == 1.0) {
         return Value::Null;
     }
@@ -56,7 +59,11 @@ pub fn true_fault(plant: &BTreeMap<String, Value>) -> Value {
 }
 
 fn fmu_info(f: &Fmu) -> Value {
-    let token_key = if f.md.fmi_major == 2 { "guid" } else { "instantiation_token" };
+    let token_key = if f.md.fmi_major == 2 {
+        "guid"
+    } else {
+        "instantiation_token"
+    };
     json!({
         "path": f.path.display().to_string(),
         "model_name": f.md.model_name,
@@ -83,7 +90,12 @@ pub fn fingerprint(case: &Case) -> String {
 }
 
 /// Everything about a case but its progress fields.
-pub fn describe(case: &Case, fmus: [&Fmu; 2], columns: &[String], params: Option<&Parameters>) -> Value {
+pub fn describe(
+    case: &Case,
+    fmus: [&Fmu; 2],
+    columns: &[String],
+    params: Option<&Parameters>,
+) -> Value {
     json!({
         "complete": false,
         "name": case.name,
@@ -123,9 +135,14 @@ pub fn is_complete(dir: &Path, case: &Case) -> bool {
 
 /// The sidecar of `case` if [`is_complete`] holds.
 pub fn complete_sidecar(dir: &Path, case: &Case) -> Option<Value> {
-    let v: Value = serde_json::from_str(&std::fs::read_to_string(path(dir, &case.name)).ok()?).ok()?;
-    let same = v.get("scenario_fingerprint").and_then(Value::as_str) == Some(fingerprint(case).as_str());
-    (v.get("complete") == Some(&Value::Bool(true)) && same && output_paths(dir, case).iter().all(|p| p.is_file())).then_some(v)
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(path(dir, &case.name)).ok()?).ok()?;
+    let same =
+        v.get("scenario_fingerprint").and_then(Value::as_str) == Some(fingerprint(case).as_str());
+    (v.get("complete") == Some(&Value::Bool(true))
+        && same
+        && output_paths(dir, case).iter().all(|p| p.is_file()))
+    .then_some(v)
 }
 
 /// For a complete case's sidecar: the roles whose FMU archive is not the
@@ -135,7 +152,12 @@ pub fn complete_sidecar(dir: &Path, case: &Case) -> Option<Value> {
 pub fn stale_fmus(sidecar: &Value, fmus: [&Fmu; 2]) -> Vec<&'static str> {
     Role::BOTH
         .into_iter()
-        .filter(|r| sidecar.pointer(&format!("/fmus/{}/archive_fnv1a64", r.name())).and_then(Value::as_str) != Some(fmus[r.index()].digest.as_str()))
+        .filter(|r| {
+            sidecar
+                .pointer(&format!("/fmus/{}/archive_fnv1a64", r.name()))
+                .and_then(Value::as_str)
+                != Some(fmus[r.index()].digest.as_str())
+        })
         .map(|r| r.name())
         .collect()
 }

@@ -6,14 +6,26 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 pub fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 /// `target/fmu/fmi<v>/<model>.fmu`; fails with the command that builds it.
 pub fn fmu(version: u8, model: &str) -> PathBuf {
-    let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root().join("target"));
-    let p = target.join("fmu").join(format!("fmi{version}")).join(format!("{model}.fmu"));
-    assert!(p.exists(), "{} is missing: run `cargo xtask fmu` first", p.display());
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("target"));
+    let p = target
+        .join("fmu")
+        .join(format!("fmi{version}"))
+        .join(format!("{model}.fmu"));
+    assert!(
+        p.exists(),
+        "{} is missing: run `cargo xtask fmu` first",
+        p.display()
+    );
     p
 }
 
@@ -35,7 +47,11 @@ pub fn with_fmus(version: u8, body: &str) -> String {
 }
 
 pub fn cosim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cosim")).args(args).current_dir(root()).output().expect("cosim runs")
+    Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("cosim runs")
 }
 
 pub fn stderr(o: &Output) -> String {
@@ -46,8 +62,15 @@ pub fn stderr(o: &Output) -> String {
 pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
-    let header: Vec<String> = lines.next().unwrap().split(',').map(|s| s.trim_matches('"').to_string()).collect();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|s| s.trim_matches('"').to_string())
+        .collect();
     assert_eq!(header[0], "time");
-    let rows = lines.map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect()).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
+        .collect();
     (header[1..].to_vec(), rows)
 }

@@ -9,7 +9,10 @@ use rotor_core::analysis::{critical_speeds, modes, CampbellPoint, Whirl};
 use serde::Serialize;
 use serde_json::json;
 
-use crate::common::{check_svg_path, emit, emit_json, report, state_model, whirl_name, Bearings, ModeReport, ModelArg, RotorArgs, Shape, ShapeBasis, SpeedRange, TWO_PI};
+use crate::common::{
+    check_svg_path, emit, emit_json, report, state_model, whirl_name, Bearings, ModeReport,
+    ModelArg, RotorArgs, Shape, ShapeBasis, SpeedRange, TWO_PI,
+};
 use crate::error::{Error, Result};
 use crate::plot;
 use crate::table::{f, Table};
@@ -64,19 +67,44 @@ pub struct RunningSpeed {
     pub separation_margin: Option<f64>,
 }
 
-fn rotor_modes(sys: &RotorAmbSystem, args: &Args, basis: &ShapeBasis, speed: f64, fmax: f64) -> Result<(CampbellPoint, Vec<ModeReport>)> {
+fn rotor_modes(
+    sys: &RotorAmbSystem,
+    args: &Args,
+    basis: &ShapeBasis,
+    speed: f64,
+    fmax: f64,
+) -> Result<(CampbellPoint, Vec<ModeReport>)> {
     let sm = state_model(sys, args.bearings, args.model, speed)?;
-    let all: Vec<_> = modes(&sm.a, sm.n_mech, sm.n_dof).into_iter().filter(|m| m.rotor_participation > 0.5).collect();
+    let all: Vec<_> = modes(&sm.a, sm.n_mech, sm.n_dof)
+        .into_iter()
+        .filter(|m| m.rotor_participation > 0.5)
+        .collect();
     // Oscillating modes only: overdamped high-frequency pairs split by the
     // gyroscopic coupling have a tiny imaginary part but |lambda| far above fmax.
-    let reports = all.iter().filter(|m| m.frequency_hz <= fmax && m.whirl != Whirl::None).map(|m| report(*m, &sm, basis)).collect();
-    Ok((CampbellPoint { speed_rad_s: speed, modes: all }, reports))
+    let reports = all
+        .iter()
+        .filter(|m| m.frequency_hz <= fmax && m.whirl != Whirl::None)
+        .map(|m| report(*m, &sm, basis))
+        .collect();
+    Ok((
+        CampbellPoint {
+            speed_rad_s: speed,
+            modes: all,
+        },
+        reports,
+    ))
 }
 
 /// Refines a critical speed by the fixed point `speed = 2 pi f_d(speed)` of
 /// the non-backward rotor mode nearest to 1X (a contraction: f_d changes
 /// slowly with speed).
-fn refine(sys: &RotorAmbSystem, args: &Args, basis: &ShapeBasis, guess: f64, fmax: f64) -> Result<Option<ModeReport>> {
+fn refine(
+    sys: &RotorAmbSystem,
+    args: &Args,
+    basis: &ShapeBasis,
+    guess: f64,
+    fmax: f64,
+) -> Result<Option<ModeReport>> {
     let mut speed = guess;
     let mut found = None;
     for _ in 0..40 {
@@ -84,7 +112,11 @@ fn refine(sys: &RotorAmbSystem, args: &Args, basis: &ShapeBasis, guess: f64, fma
         let Some(m) = reports
             .into_iter()
             .filter(|m| m.whirl != Whirl::Backward && m.whirl != Whirl::None)
-            .min_by(|a, b| (a.damped_frequency_hz * TWO_PI - speed).abs().total_cmp(&(b.damped_frequency_hz * TWO_PI - speed).abs()))
+            .min_by(|a, b| {
+                (a.damped_frequency_hz * TWO_PI - speed)
+                    .abs()
+                    .total_cmp(&(b.damped_frequency_hz * TWO_PI - speed).abs())
+            })
         else {
             return Ok(None);
         };
@@ -105,9 +137,19 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     }
     let sys = args.common.load_for(args.bearings)?;
     let op = sys.spec.operation.speed_rad_s;
-    let range = args.speeds.clone().unwrap_or(SpeedRange { from: 0.0, to: (2.0 * op).max(1.0), n: 101 });
+    let range = args.speeds.clone().unwrap_or(SpeedRange {
+        from: 0.0,
+        to: (2.0 * op).max(1.0),
+        n: 101,
+    });
     let fmax = match args.max_frequency_hz {
-        Some(v) if !(v.is_finite() && v > 0.0) => return Err(Error::arg("--max-frequency-hz", v, "must be finite and > 0")),
+        Some(v) if !(v.is_finite() && v > 0.0) => {
+            return Err(Error::arg(
+                "--max-frequency-hz",
+                v,
+                "must be finite and > 0",
+            ))
+        }
         Some(v) => v,
         None => (3.0 * range.to / TWO_PI).max(50.0),
     };
@@ -121,13 +163,24 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         table_modes.push(r);
     }
     let mut criticals = Vec::new();
-    for c in critical_speeds(&points).into_iter().filter(|c| c.frequency_hz <= fmax) {
+    for c in critical_speeds(&points)
+        .into_iter()
+        .filter(|c| c.frequency_hz <= fmax)
+    {
         if let Some(mode) = refine(&sys, args, &basis, c.speed_rad_s, fmax)? {
             let speed = mode.damped_frequency_hz * TWO_PI;
             // The same crossing found twice (one per grid interval) is kept once.
-            let duplicate = criticals.iter().any(|k: &Critical| (k.speed_rad_s - speed).abs() < 1e-6 * speed.max(1.0));
+            let duplicate = criticals
+                .iter()
+                .any(|k: &Critical| (k.speed_rad_s - speed).abs() < 1e-6 * speed.max(1.0));
             if !duplicate {
-                criticals.push(Critical { speed_rad_s: speed, speed_rpm: speed * 60.0 / TWO_PI, frequency_hz: speed / TWO_PI, mode, mode_index: c.mode_index });
+                criticals.push(Critical {
+                    speed_rad_s: speed,
+                    speed_rpm: speed * 60.0 / TWO_PI,
+                    frequency_hz: speed / TWO_PI,
+                    mode,
+                    mode_index: c.mode_index,
+                });
             }
         }
     }
@@ -135,21 +188,36 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
 
     // The running speed and the first bending mode pair there.
     let (_, at_op) = rotor_modes(&sys, args, &basis, op, f64::INFINITY)?;
-    let bending = |w: Whirl| at_op.iter().find(|m| m.shape == Some(Shape::Bending) && m.whirl == w).cloned();
+    let bending = |w: Whirl| {
+        at_op
+            .iter()
+            .find(|m| m.shape == Some(Shape::Bending) && m.whirl == w)
+            .cloned()
+    };
     let fb_fwd = bending(Whirl::Forward);
-    let fb_crit = criticals.iter().find(|c| c.mode.shape == Some(Shape::Bending)).map(|c| c.speed_rad_s);
+    let fb_crit = criticals
+        .iter()
+        .find(|c| c.mode.shape == Some(Shape::Bending))
+        .map(|c| c.speed_rad_s);
     let running = RunningSpeed {
         speed_rad_s: op,
         frequency_hz: op / TWO_PI,
         first_bending_backward: bending(Whirl::Backward),
-        forward_ratio_to_running: fb_fwd.as_ref().filter(|_| op > 0.0).map(|m| m.damped_frequency_hz * TWO_PI / op),
+        forward_ratio_to_running: fb_fwd
+            .as_ref()
+            .filter(|_| op > 0.0)
+            .map(|m| m.damped_frequency_hz * TWO_PI / op),
         first_bending_forward: fb_fwd,
         first_bending_critical_speed_rad_s: fb_crit,
         separation_margin: fb_crit.filter(|_| op > 0.0).map(|c| (c - op) / op),
     };
 
     if args.common.json {
-        let pts: Vec<_> = speeds.iter().zip(&table_modes).map(|(s, m)| json!({ "speed_rad_s": s, "modes": m })).collect();
+        let pts: Vec<_> = speeds
+            .iter()
+            .zip(&table_modes)
+            .map(|(s, m)| json!({ "speed_rad_s": s, "modes": m }))
+            .collect();
         emit_json(
             out,
             &json!({
@@ -163,7 +231,10 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             }),
         )?;
     } else {
-        emit(out, &human(args, &speeds, &table_modes, &criticals, &running, fmax))?;
+        emit(
+            out,
+            &human(args, &speeds, &table_modes, &criticals, &running, fmax),
+        )?;
     }
     if let Some(path) = &args.plot {
         draw(path, &speeds, &table_modes, &criticals, op, fmax)?;
@@ -180,7 +251,14 @@ fn letter(w: Whirl) -> &'static str {
     }
 }
 
-fn human(args: &Args, speeds: &[f64], table_modes: &[Vec<ModeReport>], criticals: &[Critical], running: &RunningSpeed, fmax: f64) -> String {
+fn human(
+    args: &Args,
+    speeds: &[f64],
+    table_modes: &[Vec<ModeReport>],
+    criticals: &[Critical],
+    running: &RunningSpeed,
+    fmax: f64,
+) -> String {
     let mut s = format!(
         "Campbell diagram of {}: {}, {} model; rotor modes (participation > 0.5) up to {fmax:.1} Hz\n\
          damped frequency [Hz] per rotor mode in frequency order, whirl F forward / B backward / M mixed (standstill: y, z degenerate)\n\n",
@@ -189,13 +267,22 @@ fn human(args: &Args, speeds: &[f64], table_modes: &[Vec<ModeReport>], criticals
         args.model.name()
     );
     let n = table_modes.iter().map(Vec::len).max().unwrap_or(0);
-    let headers: Vec<String> = ["speed [rad/s]".to_string(), "speed [rpm]".into(), "1X [Hz]".into()].into_iter().chain((1..=n).map(|i| format!("mode {i} [Hz]"))).collect();
+    let headers: Vec<String> = [
+        "speed [rad/s]".to_string(),
+        "speed [rpm]".into(),
+        "1X [Hz]".into(),
+    ]
+    .into_iter()
+    .chain((1..=n).map(|i| format!("mode {i} [Hz]")))
+    .collect();
     let cols: Vec<(&str, bool)> = headers.iter().map(|h| (h.as_str(), false)).collect();
     let mut t = Table::new(&cols);
     for (sp, ms) in speeds.iter().zip(table_modes) {
         let mut row = vec![f(*sp, 2), f(sp * 60.0 / TWO_PI, 1), f(sp / TWO_PI, 3)];
         for i in 0..n {
-            row.push(ms.get(i).map_or(String::new(), |m| format!("{} {}", f(m.damped_frequency_hz, 3), letter(m.whirl))));
+            row.push(ms.get(i).map_or(String::new(), |m| {
+                format!("{} {}", f(m.damped_frequency_hz, 3), letter(m.whirl))
+            }));
         }
         t.row(row);
     }
@@ -204,7 +291,15 @@ fn human(args: &Args, speeds: &[f64], table_modes: &[Vec<ModeReport>], criticals
     if criticals.is_empty() {
         s.push_str("  none in the speed range\n");
     } else {
-        let mut t = Table::new(&[("speed [rad/s]", false), ("speed [rpm]", false), ("frequency [Hz]", false), ("shape", true), ("bending [%]", false), ("zeta [-]", false), ("mode f_d at that speed [Hz]", false)]);
+        let mut t = Table::new(&[
+            ("speed [rad/s]", false),
+            ("speed [rpm]", false),
+            ("frequency [Hz]", false),
+            ("shape", true),
+            ("bending [%]", false),
+            ("zeta [-]", false),
+            ("mode f_d at that speed [Hz]", false),
+        ]);
         for c in criticals {
             t.row(vec![
                 f(c.speed_rad_s, 3),
@@ -219,7 +314,8 @@ fn human(args: &Args, speeds: &[f64], table_modes: &[Vec<ModeReport>], criticals
         s.push_str(&t.render());
     }
     s.push_str(&format!("\nFirst bending mode vs running speed (operation.speed_rad_s = {} rad/s = {:.3} Hz = {:.0} rpm):\n", running.speed_rad_s, running.frequency_hz, running.speed_rad_s * 60.0 / TWO_PI));
-    let line = |name: &str, m: &Option<ModeReport>| match m {
+    let line = |name: &str, m: &Option<ModeReport>| {
+        match m {
         Some(m) => format!(
             "  {name}: {:.3} Hz = {:.1} rad/s = {:.3} x running speed, zeta {:.4}, {:.1} % of its modal stiffness in shaft bending\n",
             m.damped_frequency_hz,
@@ -229,6 +325,7 @@ fn human(args: &Args, speeds: &[f64], table_modes: &[Vec<ModeReport>], criticals
             100.0 * m.bending_share.unwrap_or(f64::NAN)
         ),
         None => format!("  {name}: none found\n"),
+    }
     };
     s.push_str(&line("backward", &running.first_bending_backward));
     s.push_str(&line("forward ", &running.first_bending_forward));
@@ -246,11 +343,24 @@ fn human(args: &Args, speeds: &[f64], table_modes: &[Vec<ModeReport>], criticals
     s
 }
 
-fn draw(path: &Path, speeds: &[f64], table_modes: &[Vec<ModeReport>], criticals: &[Critical], op: f64, fmax: f64) -> Result<()> {
+fn draw(
+    path: &Path,
+    speeds: &[f64],
+    table_modes: &[Vec<ModeReport>],
+    criticals: &[Critical],
+    op: f64,
+    fmax: f64,
+) -> Result<()> {
     let pe = plot::err(path);
     let x1 = speeds.last().copied().unwrap_or(1.0).max(1e-9);
     let x0 = speeds.first().copied().unwrap_or(0.0);
-    let ytop = table_modes.iter().flatten().map(|m| m.damped_frequency_hz).fold(x1 / TWO_PI, f64::max).min(fmax) * 1.05;
+    let ytop = table_modes
+        .iter()
+        .flatten()
+        .map(|m| m.damped_frequency_hz)
+        .fold(x1 / TWO_PI, f64::max)
+        .min(fmax)
+        * 1.05;
     let root = SVGBackend::new(path, (1100, 750)).into_drawing_area();
     root.fill(&WHITE).map_err(&pe)?;
     let mut chart = ChartBuilder::on(&root)
@@ -260,49 +370,97 @@ fn draw(path: &Path, speeds: &[f64], table_modes: &[Vec<ModeReport>], criticals:
         .y_label_area_size(70)
         .build_cartesian_2d(x0..x1 + (x1 - x0) * 0.02, 0.0..ytop)
         .map_err(&pe)?;
-    chart.configure_mesh().x_desc("spin speed [rad/s]").y_desc("damped natural frequency [Hz]").draw().map_err(&pe)?;
+    chart
+        .configure_mesh()
+        .x_desc("spin speed [rad/s]")
+        .y_desc("damped natural frequency [Hz]")
+        .draw()
+        .map_err(&pe)?;
     let pts = |w: Whirl| -> Vec<(f64, f64)> {
-        speeds.iter().zip(table_modes).flat_map(|(s, ms)| ms.iter().filter(move |m| m.whirl == w).map(move |m| (*s, m.damped_frequency_hz))).collect()
+        speeds
+            .iter()
+            .zip(table_modes)
+            .flat_map(|(s, ms)| {
+                ms.iter()
+                    .filter(move |m| m.whirl == w)
+                    .map(move |m| (*s, m.damped_frequency_hz))
+            })
+            .collect()
     };
     chart
-        .draw_series(pts(Whirl::Forward).into_iter().map(|p| TriangleMarker::new(p, 5, RED.filled())))
+        .draw_series(
+            pts(Whirl::Forward)
+                .into_iter()
+                .map(|p| TriangleMarker::new(p, 5, RED.filled())),
+        )
         .map_err(&pe)?
         .label("forward whirl")
         .legend(|(x, y)| TriangleMarker::new((x + 10, y), 5, RED.filled()));
     chart
-        .draw_series(pts(Whirl::Backward).into_iter().map(|p| Circle::new(p, 4, BLUE.filled())))
+        .draw_series(
+            pts(Whirl::Backward)
+                .into_iter()
+                .map(|p| Circle::new(p, 4, BLUE.filled())),
+        )
         .map_err(&pe)?
         .label("backward whirl")
         .legend(|(x, y)| Circle::new((x + 10, y), 4, BLUE.filled()));
-    let mixed: Vec<(f64, f64)> = pts(Whirl::Mixed).into_iter().chain(pts(Whirl::None)).collect();
+    let mixed: Vec<(f64, f64)> = pts(Whirl::Mixed)
+        .into_iter()
+        .chain(pts(Whirl::None))
+        .collect();
     chart
         .draw_series(mixed.into_iter().map(|p| Cross::new(p, 4, BLACK.mix(0.6))))
         .map_err(&pe)?
         .label("mixed (standstill: degenerate y/z pair)")
         .legend(|(x, y)| Cross::new((x + 10, y), 4, BLACK.mix(0.6)));
     chart
-        .draw_series(LineSeries::new([(x0, x0 / TWO_PI), (x1, x1 / TWO_PI)], BLACK.stroke_width(2)))
+        .draw_series(LineSeries::new(
+            [(x0, x0 / TWO_PI), (x1, x1 / TWO_PI)],
+            BLACK.stroke_width(2),
+        ))
         .map_err(&pe)?
         .label("1X")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     if op >= x0 && op <= x1 {
         let green = RGBColor(0, 140, 0);
         chart
-            .draw_series(LineSeries::new([(op, 0.0), (op, ytop)], green.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                [(op, 0.0), (op, ytop)],
+                green.stroke_width(2),
+            ))
             .map_err(&pe)?
             .label(format!("running speed {op} rad/s"))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], green.stroke_width(2)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], green.stroke_width(2))
+            });
     }
     let magenta = RGBColor(200, 0, 200);
     chart
-        .draw_series(criticals.iter().map(|c| Circle::new((c.speed_rad_s, c.frequency_hz), 9, magenta.stroke_width(3))))
+        .draw_series(
+            criticals
+                .iter()
+                .map(|c| Circle::new((c.speed_rad_s, c.frequency_hz), 9, magenta.stroke_width(3))),
+        )
         .map_err(&pe)?
         .label("critical speed")
         .legend(move |(x, y)| Circle::new((x + 10, y), 6, magenta.stroke_width(2)));
     chart
-        .draw_series(criticals.iter().map(|c| Text::new(format!("{:.1} rad/s", c.speed_rad_s), (c.speed_rad_s, c.frequency_hz + ytop * 0.03), ("sans-serif", 15).into_font().color(&magenta))))
+        .draw_series(criticals.iter().map(|c| {
+            Text::new(
+                format!("{:.1} rad/s", c.speed_rad_s),
+                (c.speed_rad_s, c.frequency_hz + ytop * 0.03),
+                ("sans-serif", 15).into_font().color(&magenta),
+            )
+        }))
         .map_err(&pe)?;
-    chart.configure_series_labels().position(SeriesLabelPosition::UpperLeft).background_style(WHITE.mix(0.85)).border_style(BLACK).draw().map_err(&pe)?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(&pe)?;
     root.present().map_err(&pe)?;
     Ok(())
 }

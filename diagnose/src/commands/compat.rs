@@ -41,8 +41,12 @@ pub struct Args {
 
 fn mean_sd(v: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
     let n = v.len() as f64;
-    let m: Vec<f64> = (0..v[0].len()).map(|i| v.iter().map(|x| x[i]).sum::<f64>() / n).collect();
-    let s = (0..v[0].len()).map(|i| (v.iter().map(|x| (x[i] - m[i]).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()).collect();
+    let m: Vec<f64> = (0..v[0].len())
+        .map(|i| v.iter().map(|x| x[i]).sum::<f64>() / n)
+        .collect();
+    let s = (0..v[0].len())
+        .map(|i| (v.iter().map(|x| (x[i] - m[i]).powi(2)).sum::<f64>() / (n - 1.0)).sqrt())
+        .collect();
     (m, s)
 }
 
@@ -54,13 +58,18 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let map = args.columns.load()?;
     let healthy = collect_runs(&args.healthy)?;
     if healthy.len() < 2 {
-        return Err(Error::Diagnosis(format!("{} healthy run(s): the coefficients' spread needs at least 2", healthy.len())));
+        return Err(Error::Diagnosis(format!(
+            "{} healthy run(s): the coefficients' spread needs at least 2",
+            healthy.len()
+        )));
     }
     let tests = collect_runs(&args.runs)?;
     let hf = extract_all(&healthy, &map, &spec)?;
     let tf = extract_all(&tests, &map, &spec)?;
     let dt = hf[0].dt;
-    let coef = |x: &crate::features::RunFeatures| -> Result<Vec<Equation>> { estimate(&run_vector(&spec, x), args.lags, x.dt) };
+    let coef = |x: &crate::features::RunFeatures| -> Result<Vec<Equation>> {
+        estimate(&run_vector(&spec, x), args.lags, x.dt)
+    };
     let h_eqs: Vec<Vec<Equation>> = hf.iter().map(coef).collect::<Result<_>>()?;
     let (k_mean, k_sd) = mean_sd(&h_eqs.iter().map(|e| stiffness(e)).collect::<Vec<_>>());
     let rotor = args.baseline.rotor()?;
@@ -69,10 +78,25 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         None => None,
     };
     let mut cases = Vec::new();
-    let mut t = Table::new(&[("run", true), ("dk_22", false), ("dk_33", false), ("loss s1", false), ("loss s2", false), ("loss s3", false), ("largest", true), ("true loss s1/s2/s3", true)]);
+    let mut t = Table::new(&[
+        ("run", true),
+        ("dk_22", false),
+        ("dk_33", false),
+        ("loss s1", false),
+        ("loss s2", false),
+        ("loss s3", false),
+        ("largest", true),
+        ("true loss s1/s2/s3", true),
+    ]);
     for (run, x) in tests.iter().zip(&tf) {
         if ((x.dt - dt) / dt).abs() > 1e-6 {
-            return Err(Error::data(&run.path, format!("sampled every {:e} s, the healthy runs every {dt:e} s", x.dt)));
+            return Err(Error::data(
+                &run.path,
+                format!(
+                    "sampled every {:e} s, the healthy runs every {dt:e} s",
+                    x.dt
+                ),
+            ));
         }
         let eqs = coef(x)?;
         let k = stiffness(&eqs);
@@ -82,20 +106,40 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         let truth = match (run.true_fault(), &rotor, &sens) {
             (Some(tf), Some(r), Some(s)) => {
                 let fault = rotor_core::spec::FaultSpec {
-                    segment: tf.segment.as_deref().and_then(|v| serde_json::from_value(json!(v)).ok()),
-                    position: tf.position.as_deref().and_then(|v| serde_json::from_value(json!(v)).ok()),
+                    segment: tf
+                        .segment
+                        .as_deref()
+                        .and_then(|v| serde_json::from_value(json!(v)).ok()),
+                    position: tf
+                        .position
+                        .as_deref()
+                        .and_then(|v| serde_json::from_value(json!(v)).ok()),
                     start_m: tf.start_m,
                     length_m: tf.length_m.unwrap_or(0.02),
                     xi_s: tf.xi_s.unwrap_or(1.0),
                     xi_b: tf.xi_b.unwrap_or(1.0),
                 };
-                Some(s.fit(&Sensitivity::fault_change(r, fault, &spec, args.lags, dt)?, &k_sd).0)
+                Some(
+                    s.fit(
+                        &Sensitivity::fault_change(r, fault, &spec, args.lags, dt)?,
+                        &k_sd,
+                    )
+                    .0,
+                )
             }
             _ => None,
         };
-        let largest = fit.map(|(th, _)| (0..3).max_by(|&a, &b| th[a].total_cmp(&th[b])).map_or(0, |s| s + 1));
+        let largest = fit.map(|(th, _)| {
+            (0..3)
+                .max_by(|&a, &b| th[a].total_cmp(&th[b]))
+                .map_or(0, |s| s + 1)
+        });
         let pct = |v: f64| format!("{:+.2} %", 100.0 * v);
-        let cell = |i: usize| fit.map_or("-".into(), |(th, se)| format!("{} +- {:.2}", pct(th[i]), 100.0 * se[i]));
+        let cell = |i: usize| {
+            fit.map_or("-".into(), |(th, se)| {
+                format!("{} +- {:.2}", pct(th[i]), 100.0 * se[i])
+            })
+        };
         t.row(vec![
             run.name.clone(),
             pct(rel(5)),
@@ -104,7 +148,13 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             cell(1),
             cell(2),
             largest.map_or("-".into(), |s| format!("s{s}")),
-            truth.map_or("-".into(), |th| th.iter().map(|v| format!("{:.2}", 100.0 * v)).collect::<Vec<_>>().join(" / ") + " %"),
+            truth.map_or("-".into(), |th| {
+                th.iter()
+                    .map(|v| format!("{:.2}", 100.0 * v))
+                    .collect::<Vec<_>>()
+                    .join(" / ")
+                    + " %"
+            }),
         ]);
         cases.push(json!({
             "name": run.name,
@@ -121,10 +171,23 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         let v: Value = json!({"healthy": {"runs": healthy.iter().map(|r| r.name.clone()).collect::<Vec<_>>(), "stiffness_mean": k_mean, "stiffness_sd": k_sd, "equations": h_eqs}, "runs": cases});
         return emit_json(out, &v);
     }
-    let names: Vec<String> = h_eqs[0].iter().flat_map(|e| e.names[..4].to_vec()).collect();
-    let mut h = Table::new(&[("coefficient", true), ("healthy mean [1/s^2]", false), ("sd", false), ("sd / |mean|", false)]);
+    let names: Vec<String> = h_eqs[0]
+        .iter()
+        .flat_map(|e| e.names[..4].to_vec())
+        .collect();
+    let mut h = Table::new(&[
+        ("coefficient", true),
+        ("healthy mean [1/s^2]", false),
+        ("sd", false),
+        ("sd / |mean|", false),
+    ]);
     for ((n, m), s) in names.iter().zip(&k_mean).zip(&k_sd) {
-        h.row(vec![n.clone(), format!("{m:.4e}"), format!("{s:.3e}"), f(s / m.abs(), 4)]);
+        h.row(vec![
+            n.clone(),
+            format!("{m:.4e}"),
+            format!("{s:.3e}"),
+            f(s / m.abs(), 4),
+        ]);
     }
     let mut text = format!(
         "Eq. (23)-(26) by least squares over {} lags x 8 references, {} healthy runs (dt = {dt:e} s); residual RMS / RMS of the healthy fits: {}\n\n",

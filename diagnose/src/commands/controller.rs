@@ -13,7 +13,9 @@ use rotor_core::RotorAmbSystem;
 use serde::Serialize;
 use serde_json::json;
 
-use crate::common::{check_svg_path, emit, emit_json, whirl_name, ModelArg, RotorArgs, SpeedRange, TWO_PI};
+use crate::common::{
+    check_svg_path, emit, emit_json, whirl_name, ModelArg, RotorArgs, SpeedRange, TWO_PI,
+};
 use crate::error::Result;
 use crate::plot;
 use crate::table::{e, f, Table};
@@ -81,11 +83,12 @@ pub struct EquivalentBearing {
     pub damping_n_s_m: f64,
 }
 
-
 /// Roots of `c0 + c1 s + ... + cn s^n` (ascending) via the companion matrix.
 fn roots(c: &[f64]) -> Vec<Complex<f64>> {
     let scale = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let Some(deg) = c.iter().rposition(|v| v.abs() > 1e-14 * scale) else { return Vec::new() };
+    let Some(deg) = c.iter().rposition(|v| v.abs() > 1e-14 * scale) else {
+        return Vec::new();
+    };
     if deg == 0 {
         return Vec::new();
     }
@@ -102,14 +105,25 @@ fn roots(c: &[f64]) -> Vec<Complex<f64>> {
 }
 
 fn cplx(v: &[Complex<f64>]) -> Vec<serde_json::Value> {
-    v.iter().map(|z| json!({ "re": z.re, "im": z.im })).collect()
+    v.iter()
+        .map(|z| json!({ "re": z.re, "im": z.im }))
+        .collect()
 }
 
-fn equivalent_bearing(sys: &RotorAmbSystem, tf: &TransferFunction6, f_hz: f64) -> EquivalentBearing {
+fn equivalent_bearing(
+    sys: &RotorAmbSystem,
+    tf: &TransferFunction6,
+    f_hz: f64,
+) -> EquivalentBearing {
     let amb = sys.amb();
     let w = f_hz * TWO_PI;
-    let g = tf.eval(Complex::new(0.0, w)) * (amb.current_stiffness() * amb.amplifier_gain_a_v * amb.sensor_gain_v_m);
-    EquivalentBearing { frequency_hz: f_hz, stiffness_n_m: g.re - amb.displacement_stiffness(), damping_n_s_m: if w > 0.0 { g.im / w } else { f64::NAN } }
+    let g = tf.eval(Complex::new(0.0, w))
+        * (amb.current_stiffness() * amb.amplifier_gain_a_v * amb.sensor_gain_v_m);
+    EquivalentBearing {
+        frequency_hz: f_hz,
+        stiffness_n_m: g.re - amb.displacement_stiffness(),
+        damping_n_s_m: if w > 0.0 { g.im / w } else { f64::NAN },
+    }
 }
 
 pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
@@ -119,19 +133,28 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let sys = args.common.load()?;
     let op = sys.spec.operation.speed_rad_s;
     let tf = sys.transfer_function;
-    let design = match (sys.spec.controller.numerator, sys.spec.controller.denominator) {
+    let design = match (
+        sys.spec.controller.numerator,
+        sys.spec.controller.denominator,
+    ) {
         (Some(_), Some(_)) => None,
         _ => Some(sys.spec.controller.design.unwrap_or_default()),
     };
     let source = match (&design, sys.spec.controller.design) {
         (None, _) => "raw coefficients from the rotor file ([controller] numerator, denominator)",
         (Some(_), Some(_)) => "design from the rotor file ([controller.design]), multiplied out",
-        (Some(_), None) => "default design (rotor_core::controller::ControllerDesign::default()), multiplied out",
+        (Some(_), None) => {
+            "default design (rotor_core::controller::ControllerDesign::default()), multiplied out"
+        }
     };
     let poles = tf.poles();
     let zeros = roots(&tf.numerator);
     let eq_freqs = [0.1, 1.0, 10.0, op / TWO_PI, 100.0, 300.0, 1000.0];
-    let eq: Vec<EquivalentBearing> = eq_freqs.iter().filter(|v| **v > 0.0).map(|&fz| equivalent_bearing(&sys, &tf, fz)).collect();
+    let eq: Vec<EquivalentBearing> = eq_freqs
+        .iter()
+        .filter(|v| **v > 0.0)
+        .map(|&fz| equivalent_bearing(&sys, &tf, fz))
+        .collect();
 
     // Margins at standstill, running speed and 1.5x running speed.
     let w = log_grid(1.0, 2e5, 6000);
@@ -145,29 +168,47 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         for (axis, name) in AXES.iter().enumerate() {
             let l = rotor_core::margins::loop_response(&plant, &ctrl, axis, &w);
             let m = axis_margins(name, &w, &l);
-            axes.push(AxisReport { margins: m, sensitivity_peak_db: 20.0 * m.sensitivity_peak.log10(), iso_14839_zone: iso_zone(m.sensitivity_peak) });
+            axes.push(AxisReport {
+                margins: m,
+                sensitivity_peak_db: 20.0 * m.sensitivity_peak.log10(),
+                iso_14839_zone: iso_zone(m.sensitivity_peak),
+            });
             if axis == 0 {
                 loops.push((speed, l));
             }
         }
-        margins.push(MarginsAtSpeed { speed_rad_s: speed, axes });
+        margins.push(MarginsAtSpeed {
+            speed_rad_s: speed,
+            axes,
+        });
     }
 
     // Closed-loop eigenvalues over speed.
-    let range = args.speeds.clone().unwrap_or(SpeedRange { from: 0.0, to: 1.5 * op, n: 31 });
+    let range = args.speeds.clone().unwrap_or(SpeedRange {
+        from: 0.0,
+        to: 1.5 * op,
+        n: 31,
+    });
     let mut eig = Vec::new();
     for speed in range.speeds() {
         let cl = sys.closed_loop(args.model.model(), speed)?;
         let ms = modes(&cl.a, cl.plant.n_states(), cl.plant.n_states() / 2);
         let least = |rotor: bool| {
             ms.iter()
-                .filter(|m| (m.rotor_participation > 0.5) == rotor && m.eigenvalue_im > 1e-6 * m.frequency_hz.max(1.0) * TWO_PI && m.damping_ratio < 0.999)
+                .filter(|m| {
+                    (m.rotor_participation > 0.5) == rotor
+                        && m.eigenvalue_im > 1e-6 * m.frequency_hz.max(1.0) * TWO_PI
+                        && m.damping_ratio < 0.999
+                })
                 .min_by(|a, b| a.damping_ratio.total_cmp(&b.damping_ratio))
                 .copied()
         };
         eig.push(EigenAtSpeed {
             speed_rad_s: speed,
-            spectral_abscissa: ms.iter().map(|m| m.eigenvalue_re).fold(f64::NEG_INFINITY, f64::max),
+            spectral_abscissa: ms
+                .iter()
+                .map(|m| m.eigenvalue_re)
+                .fold(f64::NEG_INFINITY, f64::max),
             least_damped_rotor: least(true),
             least_damped_controller: least(false),
         });
@@ -201,7 +242,12 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             }),
         )?;
     } else {
-        emit(out, &human(args, &sys, source, &tf, &design, &poles, &zeros, &eq, &margins, &eig))?;
+        emit(
+            out,
+            &human(
+                args, &sys, source, &tf, &design, &poles, &zeros, &eq, &margins, &eig,
+            ),
+        )?;
     }
     if let Some(path) = &args.plot {
         draw(path, &w, &loops)?;
@@ -223,13 +269,30 @@ fn human(
     eig: &[EigenAtSpeed],
 ) -> String {
     let mut s = format!("Controller of {} ({source})\n\nG(s) = (c5 s^5 + ... + c0) / (s^6 + a5 s^5 + ... + a0), sensor voltage [V] -> amplifier command [V], same on all four axes\n", args.common.label());
-    let mut t = Table::new(&[("k", false), ("a_k [(rad/s)^(6-k)]", false), ("c_k [(rad/s)^(6-k)]", false)]);
+    let mut t = Table::new(&[
+        ("k", false),
+        ("a_k [(rad/s)^(6-k)]", false),
+        ("c_k [(rad/s)^(6-k)]", false),
+    ]);
     for k in 0..6 {
-        t.row(vec![k.to_string(), e(tf.denominator[k], 6), e(tf.numerator[k], 6)]);
+        t.row(vec![
+            k.to_string(),
+            e(tf.denominator[k], 6),
+            e(tf.numerator[k], 6),
+        ]);
     }
     s.push_str(&t.render());
-    let fmt = |v: &[Complex<f64>]| v.iter().map(|z| format!("{:.2}{:+.2}i", z.re, z.im)).collect::<Vec<_>>().join(", ");
-    s.push_str(&format!("poles [rad/s]: {}\nzeros [rad/s]: {}\n", fmt(poles), fmt(zeros)));
+    let fmt = |v: &[Complex<f64>]| {
+        v.iter()
+            .map(|z| format!("{:.2}{:+.2}i", z.re, z.im))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    s.push_str(&format!(
+        "poles [rad/s]: {}\nzeros [rad/s]: {}\n",
+        fmt(poles),
+        fmt(zeros)
+    ));
     if let Some(d) = design {
         s.push_str("\nDesign: G(s) = -K (1 + wi/(s + eps)) (1 + s/wd)/(1 + s/(n wd)) (1 + s/wl)/(1 + s/(m wl)) wf^2/(s^2 + 2 zf wf s + wf^2) wb/(s + wb)\n");
         let mut t = Table::new(&[("parameter", true), ("value", false), ("unit", true)]);
@@ -258,9 +321,17 @@ fn human(
         amb.sensor_gain_v_m,
         amb.amplifier_gain_a_v
     ));
-    let mut t = Table::new(&[("f [Hz]", false), ("k_eq [N/m]", false), ("c_eq [N s/m]", false)]);
+    let mut t = Table::new(&[
+        ("f [Hz]", false),
+        ("k_eq [N/m]", false),
+        ("c_eq [N s/m]", false),
+    ]);
     for b in eq {
-        t.row(vec![f(b.frequency_hz, 3), f(b.stiffness_n_m, 1), f(b.damping_n_s_m, 3)]);
+        t.row(vec![
+            f(b.frequency_hz, 3),
+            f(b.stiffness_n_m, 1),
+            f(b.damping_n_s_m, 3),
+        ]);
     }
     s.push_str(&t.render());
     s.push_str("\nMargins per axis (loop broken at the axis' current input, others closed; ISO 14839-3 zone from the sensitivity peak: A < 3 (9.5 dB), B < 4 (12 dB), C < 5 (14 dB), D above):\n");
@@ -305,13 +376,39 @@ fn human(
         ("ctrl zeta [-]", false),
     ]);
     for p in eig {
-        let (rf, rz, rw) = p.least_damped_rotor.map_or(("-".into(), "-".into(), "-"), |m| (f(m.damped_frequency_hz, 3), f(m.damping_ratio, 5), whirl_name(m.whirl)));
-        let (cf, cz) = p.least_damped_controller.map_or(("-".into(), "-".into()), |m| (f(m.damped_frequency_hz, 3), f(m.damping_ratio, 5)));
-        t.row(vec![f(p.speed_rad_s, 2), f(p.spectral_abscissa, 4), rf, rz, rw.into(), cf, cz]);
+        let (rf, rz, rw) = p
+            .least_damped_rotor
+            .map_or(("-".into(), "-".into(), "-"), |m| {
+                (
+                    f(m.damped_frequency_hz, 3),
+                    f(m.damping_ratio, 5),
+                    whirl_name(m.whirl),
+                )
+            });
+        let (cf, cz) = p
+            .least_damped_controller
+            .map_or(("-".into(), "-".into()), |m| {
+                (f(m.damped_frequency_hz, 3), f(m.damping_ratio, 5))
+            });
+        t.row(vec![
+            f(p.speed_rad_s, 2),
+            f(p.spectral_abscissa, 4),
+            rf,
+            rz,
+            rw.into(),
+            cf,
+            cz,
+        ]);
     }
     s.push_str(&t.render());
-    let worst = eig.iter().map(|p| p.spectral_abscissa).fold(f64::NEG_INFINITY, f64::max);
-    s.push_str(&format!("largest spectral abscissa over the sweep: {worst:.4} 1/s ({})\n", if worst < 0.0 { "stable" } else { "UNSTABLE" }));
+    let worst = eig
+        .iter()
+        .map(|p| p.spectral_abscissa)
+        .fold(f64::NEG_INFINITY, f64::max);
+    s.push_str(&format!(
+        "largest spectral abscissa over the sweep: {worst:.4} 1/s ({})\n",
+        if worst < 0.0 { "stable" } else { "UNSTABLE" }
+    ));
     s
 }
 
@@ -321,7 +418,12 @@ fn draw(path: &Path, w: &[f64], loops: &[(f64, Vec<Complex<f64>>)]) -> Result<()
     let (x0, x1) = (hz[0], hz[hz.len() - 1]);
     let root = SVGBackend::new(path, (1000, 1100)).into_drawing_area();
     root.fill(&WHITE).map_err(&pe)?;
-    let root = root.titled("Open loop L(jw) and sensitivity S = 1/(1+L) of axis y1", ("sans-serif", 22)).map_err(&pe)?;
+    let root = root
+        .titled(
+            "Open loop L(jw) and sensitivity S = 1/(1+L) of axis y1",
+            ("sans-serif", 22),
+        )
+        .map_err(&pe)?;
     let panels = root.split_evenly((3, 1));
     let colors = [BLUE, RED, RGBColor(0, 140, 0)];
     type Curve = fn(Complex<f64>) -> f64;
@@ -331,31 +433,65 @@ fn draw(path: &Path, w: &[f64], loops: &[(f64, Vec<Complex<f64>>)]) -> Result<()
         ("|S| [-]", |l| 1.0 / (Complex::new(1.0, 0.0) + l).norm()),
     ];
     for (panel, (ylabel, curve)) in panels.iter().zip(curves) {
-        let ys: Vec<f64> = loops.iter().flat_map(|(_, l)| l.iter().map(|v| curve(*v))).collect();
+        let ys: Vec<f64> = loops
+            .iter()
+            .flat_map(|(_, l)| l.iter().map(|v| curve(*v)))
+            .collect();
         let (mut y0, mut y1) = plot::range(ys.iter().copied(), 0.05);
         if ylabel.starts_with("|S|") {
             y0 = 0.0;
             y1 = y1.max(5.5);
         }
-        let mut chart = ChartBuilder::on(panel).margin(12).x_label_area_size(40).y_label_area_size(70).build_cartesian_2d((x0..x1).log_scale(), y0..y1).map_err(&pe)?;
-        chart.configure_mesh().x_desc("frequency [Hz]").y_desc(ylabel).draw().map_err(&pe)?;
+        let mut chart = ChartBuilder::on(panel)
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+            .map_err(&pe)?;
+        chart
+            .configure_mesh()
+            .x_desc("frequency [Hz]")
+            .y_desc(ylabel)
+            .draw()
+            .map_err(&pe)?;
         for ((speed, l), color) in loops.iter().zip(colors) {
             chart
-                .draw_series(LineSeries::new(hz.iter().zip(l).map(|(x, v)| (*x, curve(*v))), color.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    hz.iter().zip(l).map(|(x, v)| (*x, curve(*v))),
+                    color.stroke_width(2),
+                ))
                 .map_err(&pe)?
                 .label(format!("{speed} rad/s"))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
         }
         if ylabel.starts_with("|S|") {
             for (lim, zone) in [(3.0, "A/B"), (4.0, "B/C"), (5.0, "C/D")] {
-                chart.draw_series(LineSeries::new([(x0, lim), (x1, lim)], BLACK.mix(0.5))).map_err(&pe)?;
-                chart.draw_series(std::iter::once(Text::new(format!("zone {zone}"), (x0 * 1.2, lim + 0.08), ("sans-serif", 13)))).map_err(&pe)?;
+                chart
+                    .draw_series(LineSeries::new([(x0, lim), (x1, lim)], BLACK.mix(0.5)))
+                    .map_err(&pe)?;
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        format!("zone {zone}"),
+                        (x0 * 1.2, lim + 0.08),
+                        ("sans-serif", 13),
+                    )))
+                    .map_err(&pe)?;
             }
         }
         if ylabel.starts_with("|L|") {
-            chart.draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], BLACK.mix(0.5))).map_err(&pe)?;
+            chart
+                .draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], BLACK.mix(0.5)))
+                .map_err(&pe)?;
         }
-        chart.configure_series_labels().position(SeriesLabelPosition::UpperRight).background_style(WHITE.mix(0.85)).border_style(BLACK).draw().map_err(&pe)?;
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(&pe)?;
     }
     root.present().map_err(&pe)?;
     Ok(())

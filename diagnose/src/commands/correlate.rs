@@ -18,7 +18,12 @@ pub struct Args {
     /// The record (CSV).
     pub run: PathBuf,
     /// Signals: every ordered pair among them is correlated (e.g. d1_y,d2_y,x_y1_1).
-    #[arg(long, value_delimiter = ',', value_name = "A,B,..", required_unless_present = "pairs")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "A,B,..",
+        required_unless_present = "pairs"
+    )]
     pub signals: Vec<String>,
     /// Ordered pairs A:B for R_AB(tau) = E{A(t) B(t + tau)} (instead of --signals).
     #[arg(long, value_delimiter = ',', value_name = "A:B,..")]
@@ -52,7 +57,11 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         return Err(Error::arg("--decimate", 0, "must be >= 1"));
     }
     if !(args.skip.is_finite() && args.skip >= 0.0) {
-        return Err(Error::arg("--skip", args.skip, "must be finite and >= 0 [s]"));
+        return Err(Error::arg(
+            "--skip",
+            args.skip,
+            "must be finite and >= 0 [s]",
+        ));
     }
     let mut signals: Vec<String> = Vec::new();
     let mut named: Vec<(String, String)> = Vec::new();
@@ -64,7 +73,9 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         }
     } else {
         for p in &args.pairs {
-            let (a, b) = p.split_once(':').ok_or_else(|| Error::arg("--pairs", p, "expected A:B"))?;
+            let (a, b) = p
+                .split_once(':')
+                .ok_or_else(|| Error::arg("--pairs", p, "expected A:B"))?;
             named.push((a.to_string(), b.to_string()));
         }
     }
@@ -81,22 +92,44 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let idx = |s: &str| signals.iter().position(|x| x == s).expect("collected");
     let wanted: Vec<(usize, usize)> = named.iter().map(|(a, b)| (idx(a), idx(b))).collect();
     let max_lag = (args.lags - 1) * args.decimate;
-    let options = CorrOptions { max_lag, remove_mean: !args.no_mean_removal, estimator: args.estimator };
+    let options = CorrOptions {
+        max_lag,
+        remove_mean: !args.no_mean_removal,
+        estimator: args.estimator,
+    };
     let run = Run::from_file(&args.run)?;
     let map = args.columns.load()?;
-    let (c, axis) = correlate_run(&run, &map, &signals, &with_standard_error_pairs(&wanted), options, args.skip, max_lag + 1)?;
+    let (c, axis) = correlate_run(
+        &run,
+        &map,
+        &signals,
+        &with_standard_error_pairs(&wanted),
+        options,
+        args.skip,
+        max_lag + 1,
+    )?;
     let lags: Vec<usize> = (0..args.lags).map(|k| k * args.decimate).collect();
     let rows: Vec<(String, String, Vec<f64>, Vec<f64>)> = named
         .iter()
         .zip(&wanted)
         .map(|((a, b), &(i, j))| {
             let r = c.get(i, j).expect("computed");
-            let se = c.standard_error(i, j).expect("pairs for the standard error computed");
-            (a.clone(), b.clone(), lags.iter().map(|&k| r[k]).collect(), lags.iter().map(|&k| se[k]).collect())
+            let se = c
+                .standard_error(i, j)
+                .expect("pairs for the standard error computed");
+            (
+                a.clone(),
+                b.clone(),
+                lags.iter().map(|&k| r[k]).collect(),
+                lags.iter().map(|&k| se[k]).collect(),
+            )
         })
         .collect();
     if args.json {
-        let pairs: Vec<_> = rows.iter().map(|(a, b, r, se)| json!({"a": a, "b": b, "r": r, "se": se})).collect();
+        let pairs: Vec<_> = rows
+            .iter()
+            .map(|(a, b, r, se)| json!({"a": a, "b": b, "r": r, "se": se}))
+            .collect();
         return emit_json(
             out,
             &json!({
@@ -121,7 +154,12 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         if args.no_mean_removal { "kept" } else { "removed" },
         max_lag
     );
-    let heads: Vec<String> = std::iter::once("tau [s]".to_string()).chain(rows.iter().flat_map(|(a, b, _, _)| [format!("R_{a}_{b}"), "se".to_string()])).collect();
+    let heads: Vec<String> = std::iter::once("tau [s]".to_string())
+        .chain(
+            rows.iter()
+                .flat_map(|(a, b, _, _)| [format!("R_{a}_{b}"), "se".to_string()]),
+        )
+        .collect();
     let cols: Vec<(&str, bool)> = heads.iter().map(|h| (h.as_str(), false)).collect();
     let mut t = Table::new(&cols);
     for (k, &lag) in lags.iter().enumerate() {

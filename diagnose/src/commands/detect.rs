@@ -41,7 +41,9 @@ pub struct Args {
 
 pub fn check_false_alarm(v: Option<f64>) -> Result<()> {
     match v {
-        Some(a) if !(a > 0.0 && a < 1.0) => Err(Error::arg("--false-alarm", a, "must be in (0, 1)")),
+        Some(a) if !(a > 0.0 && a < 1.0) => {
+            Err(Error::arg("--false-alarm", a, "must be in (0, 1)"))
+        }
         _ => Ok(()),
     }
 }
@@ -62,7 +64,14 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     if args.json {
         emit_json(out, &verdict_json(&run, &v))?;
     } else {
-        let mut text = format!("Run {} ({} samples after {} s skipped, dt = {:e} s), model {}\n\n", run.path.display(), feats.n, model.features.skip_s, feats.dt, args.model.display());
+        let mut text = format!(
+            "Run {} ({} samples after {} s skipped, dt = {:e} s), model {}\n\n",
+            run.path.display(),
+            feats.n,
+            model.features.skip_s,
+            feats.dt,
+            args.model.display()
+        );
         text.push_str(&table(&v).render());
         if let Some(fit) = &v.model_fit {
             text.push_str(&model_fit_table(fit).render());
@@ -70,7 +79,14 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         text.push_str(&format!("\nverdict: {}\n", v.summary()));
         if let Some(t) = run.true_fault() {
             let num = |v: Option<f64>| v.map_or("-".to_string(), |x| x.to_string());
-            text.push_str(&format!("sidecar: true fault {} {} (xi_s {}, xi_b {}, L_d {} m)\n", t.segment.as_deref().unwrap_or("-"), t.position.as_deref().unwrap_or("-"), num(t.xi_s), num(t.xi_b), num(t.length_m)));
+            text.push_str(&format!(
+                "sidecar: true fault {} {} (xi_s {}, xi_b {}, L_d {} m)\n",
+                t.segment.as_deref().unwrap_or("-"),
+                t.position.as_deref().unwrap_or("-"),
+                num(t.xi_s),
+                num(t.xi_b),
+                num(t.length_m)
+            ));
         } else if run.known_healthy() == Some(true) {
             text.push_str("sidecar: healthy\n");
         }
@@ -90,25 +106,63 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
 }
 
 pub fn table(v: &Verdict) -> Table {
-    let mut t = Table::new(&[("net", true), ("MSD", false), ("healthy MSD", false), ("threshold", false), ("MSD/threshold", false), ("p", false), ("alarm", true)]);
+    let mut t = Table::new(&[
+        ("net", true),
+        ("MSD", false),
+        ("healthy MSD", false),
+        ("threshold", false),
+        ("MSD/threshold", false),
+        ("p", false),
+        ("alarm", true),
+    ]);
     for n in &v.networks {
-        t.row(vec![n.name.clone(), f(n.msd, 4), f(n.healthy_msd, 4), f(n.threshold, 4), f(n.msd / n.threshold, 2), e(n.p_value, 2), if n.alarm { "ALARM".into() } else { "-".into() }]);
+        t.row(vec![
+            n.name.clone(),
+            f(n.msd, 4),
+            f(n.healthy_msd, 4),
+            f(n.threshold, 4),
+            f(n.msd / n.threshold, 2),
+            e(n.p_value, 2),
+            if n.alarm { "ALARM".into() } else { "-".into() },
+        ]);
     }
     t
 }
 
 /// The model-based fit: every candidate, best first.
 pub fn model_fit_table(fit: &crate::signature::ModelFit) -> Table {
-    let mut t = Table::new(&[("candidate", true), ("misfit", false), ("vs healthy", false), ("probability", false), ("xi (0.02 m)", false)]);
+    let mut t = Table::new(&[
+        ("candidate", true),
+        ("misfit", false),
+        ("vs healthy", false),
+        ("probability", false),
+        ("xi (0.02 m)", false),
+    ]);
     for h in &fit.hypotheses {
-        t.row(vec![format!("s{} {}", h.segment, h.position), f(h.misfit, 1), f(h.misfit - fit.misfit_healthy, 1), f(h.probability, 3), f(h.xi, 3)]);
+        t.row(vec![
+            format!("s{} {}", h.segment, h.position),
+            f(h.misfit, 1),
+            f(h.misfit - fit.misfit_healthy, 1),
+            f(h.probability, 3),
+            f(h.xi, 3),
+        ]);
     }
-    t.row(vec!["healthy".into(), f(fit.misfit_healthy, 1), f(0.0, 1), "-".into(), "1".into()]);
+    t.row(vec![
+        "healthy".into(),
+        f(fit.misfit_healthy, 1),
+        f(0.0, 1),
+        "-".into(),
+        "1".into(),
+    ]);
     t
 }
 
 pub fn verdict_json(run: &Run, v: &Verdict) -> Value {
-    let msd: serde_json::Map<String, Value> = v.networks.iter().map(|n| (n.name.clone(), json!(n.msd))).collect();
+    let msd: serde_json::Map<String, Value> = v
+        .networks
+        .iter()
+        .map(|n| (n.name.clone(), json!(n.msd)))
+        .collect();
     json!({
         "run": run.path.display().to_string(),
         "name": run.name,
@@ -138,10 +192,24 @@ pub fn verdict_json(run: &Run, v: &Verdict) -> Value {
 pub fn draw(path: &Path, name: &str, v: &Verdict) -> Result<()> {
     let pe = plot::err(path);
     let n = v.networks.len();
-    let top = v.networks.iter().flat_map(|x| [x.msd, x.threshold]).fold(0.0f64, f64::max).max(1e-12) * 1.4;
+    let top = v
+        .networks
+        .iter()
+        .flat_map(|x| [x.msd, x.threshold])
+        .fold(0.0f64, f64::max)
+        .max(1e-12)
+        * 1.4;
     let root = SVGBackend::new(path, (720, 480)).into_drawing_area();
     root.fill(&WHITE).map_err(&pe)?;
-    let caption = format!("{name}: {}", v.location.as_ref().map_or("healthy".to_string(), |l| format!("fault in {}", l.describe())));
+    let caption = format!(
+        "{name}: {}",
+        v.location
+            .as_ref()
+            .map_or("healthy".to_string(), |l| format!(
+                "fault in {}",
+                l.describe()
+            ))
+    );
     let mut chart = ChartBuilder::on(&root)
         .caption(caption, ("sans-serif", 18))
         .margin(15)
@@ -168,24 +236,54 @@ pub fn draw(path: &Path, name: &str, v: &Verdict) -> Result<()> {
         .map_err(&pe)?;
     chart
         .draw_series(v.networks.iter().enumerate().map(|(i, x)| {
-            let c = if x.alarm { RED.mix(0.8) } else { RGBColor(70, 110, 180).mix(0.8) };
+            let c = if x.alarm {
+                RED.mix(0.8)
+            } else {
+                RGBColor(70, 110, 180).mix(0.8)
+            };
             Rectangle::new([(i as f64 - 0.3, 0.0), (i as f64 + 0.3, x.msd)], c.filled())
         }))
         .map_err(&pe)?
         .label("MSD (red: above threshold)")
         .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], RED.mix(0.8).filled()));
     chart
-        .draw_series(v.networks.iter().enumerate().map(|(i, x)| PathElement::new(vec![(i as f64 - 0.4, x.threshold), (i as f64 + 0.4, x.threshold)], BLACK.stroke_width(2))))
+        .draw_series(v.networks.iter().enumerate().map(|(i, x)| {
+            PathElement::new(
+                vec![(i as f64 - 0.4, x.threshold), (i as f64 + 0.4, x.threshold)],
+                BLACK.stroke_width(2),
+            )
+        }))
         .map_err(&pe)?
-        .label(format!("threshold (false alarm <= {:.1} %)", 100.0 * v.false_alarm))
+        .label(format!(
+            "threshold (false alarm <= {:.1} %)",
+            100.0 * v.false_alarm
+        ))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 12, y)], BLACK.stroke_width(2)));
     chart
-        .draw_series(v.networks.iter().enumerate().map(|(i, x)| PathElement::new(vec![(i as f64 - 0.4, x.healthy_msd), (i as f64 + 0.4, x.healthy_msd)], RGBColor(0, 150, 0).stroke_width(1))))
+        .draw_series(v.networks.iter().enumerate().map(|(i, x)| {
+            PathElement::new(
+                vec![
+                    (i as f64 - 0.4, x.healthy_msd),
+                    (i as f64 + 0.4, x.healthy_msd),
+                ],
+                RGBColor(0, 150, 0).stroke_width(1),
+            )
+        }))
         .map_err(&pe)?
         .label("typical healthy MSD")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 12, y)], RGBColor(0, 150, 0).stroke_width(1)));
-    chart.configure_series_labels().position(SeriesLabelPosition::UpperLeft).background_style(WHITE.mix(0.85)).border_style(BLACK).draw().map_err(&pe)?;
+        .legend(|(x, y)| {
+            PathElement::new(
+                vec![(x, y), (x + 12, y)],
+                RGBColor(0, 150, 0).stroke_width(1),
+            )
+        });
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(&pe)?;
     root.present().map_err(&pe)?;
     Ok(())
 }
-

@@ -15,7 +15,9 @@ use std::path::{Path, PathBuf};
 use clap::ValueEnum;
 use nalgebra::DMatrix;
 use rotor_core::controller::AXES;
-use rotor_core::correlation::{output_correlations_discrete, stationary_covariance, stationary_covariance_discrete};
+use rotor_core::correlation::{
+    output_correlations_discrete, stationary_covariance, stationary_covariance_discrete,
+};
 use rotor_core::stepper::{sampled_loop_matrices, Ordering};
 use serde_json::json;
 
@@ -93,7 +95,10 @@ impl OrderingArg {
 
 /// A communication step [s]: finite and > 0.
 fn parse_step(s: &str) -> std::result::Result<f64, String> {
-    let x: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number"))?;
+    let x: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
     if !x.is_finite() || x <= 0.0 {
         return Err(format!("{x} s must be finite and > 0"));
     }
@@ -109,9 +114,13 @@ fn write_matrix(dir: &Path, name: &str, m: &DMatrix<f64>, format: Format) -> Res
         }
         Format::Json => {
             let file = format!("{name}.json");
-            let rows: Vec<Vec<f64>> = (0..m.nrows()).map(|i| m.row(i).iter().copied().collect()).collect();
-            let text = serde_json::to_string(&json!({ "name": name, "shape": [m.nrows(), m.ncols()], "data": rows }))
-                .map_err(|e| Error::io(dir.join(&file), std::io::Error::other(e)))?;
+            let rows: Vec<Vec<f64>> = (0..m.nrows())
+                .map(|i| m.row(i).iter().copied().collect())
+                .collect();
+            let text = serde_json::to_string(
+                &json!({ "name": name, "shape": [m.nrows(), m.ncols()], "data": rows }),
+            )
+            .map_err(|e| Error::io(dir.join(&file), std::io::Error::other(e)))?;
             let path = dir.join(&file);
             std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
             Ok(file)
@@ -133,7 +142,10 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let a_unb = cl.with_unbalance_states();
     // Before anything is written: a step the sampled loop is unstable at
     // leaves no half-filled output directory.
-    let sampled = args.sampled_step.map(|h| sampled_statistics(args, &sys, &cl, h)).transpose()?;
+    let sampled = args
+        .sampled_step
+        .map(|h| sampled_statistics(args, &sys, &cl, h))
+        .transpose()?;
 
     std::fs::create_dir_all(&args.out).map_err(|e| Error::io(&args.out, e))?;
     let c_sensor = cl.c_sensor();
@@ -150,7 +162,10 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let mut files = serde_json::Map::new();
     for (name, m, what) in matrices {
         let file = write_matrix(&args.out, name, m, args.format)?;
-        files.insert(name.into(), json!({ "file": file, "shape": [m.nrows(), m.ncols()], "description": what }));
+        files.insert(
+            name.into(),
+            json!({ "file": file, "shape": [m.nrows(), m.ncols()], "description": what }),
+        );
     }
     let sampled = match sampled {
         Some((mats, meta)) => {
@@ -168,7 +183,10 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let n = mech.n_dof();
     let (positions, node_label): (Vec<f64>, &str) = match args.model {
         ModelArg::Full => (sys.rotor.node_positions().to_vec(), "node"),
-        ModelArg::Reduced => (sys.spec.discs.iter().map(|d| d.position_m).collect(), "disc"),
+        ModelArg::Reduced => (
+            sys.spec.discs.iter().map(|d| d.position_m).collect(),
+            "disc",
+        ),
     };
     let dof_names = ["y", "z", "phi", "theta"];
     let dof_units = ["m", "m", "rad", "rad"];
@@ -225,7 +243,8 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         meta["sampled_loop"] = s.clone();
     }
     let meta_path = args.out.join("metadata.json");
-    let text = serde_json::to_string_pretty(&meta).map_err(|e| Error::io(&meta_path, std::io::Error::other(e)))?;
+    let text = serde_json::to_string_pretty(&meta)
+        .map_err(|e| Error::io(&meta_path, std::io::Error::other(e)))?;
     std::fs::write(&meta_path, text).map_err(|e| Error::io(&meta_path, e))?;
 
     if args.common.json {
@@ -235,10 +254,21 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         }
         emit_json(out, &summary)?;
     } else {
-        let mut s = format!("Exported the {} model of {} at {speed} rad/s to {}:\n", args.model.name(), args.common.label(), args.out.display());
+        let mut s = format!(
+            "Exported the {} model of {} at {speed} rad/s to {}:\n",
+            args.model.name(),
+            args.common.label(),
+            args.out.display()
+        );
         for (name, v) in meta["files"].as_object().into_iter().flatten() {
             let shape = &v["shape"];
-            s.push_str(&format!("  {:<18} {:<24} {} x {}\n", name, v["file"].as_str().unwrap_or(""), shape[0], shape[1]));
+            s.push_str(&format!(
+                "  {:<18} {:<24} {} x {}\n",
+                name,
+                v["file"].as_str().unwrap_or(""),
+                shape[0],
+                shape[1]
+            ));
         }
         s.push_str(&format!("  {:<18} {:<24} state layout, units\nLyapunov relative residual ||A P + P A^T + B W B^T||_F / ||B W B^T||_F = {residual:.3e}\n", "metadata", "metadata.json"));
         if let Some(v) = &sampled {
@@ -256,21 +286,41 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
 type Sampled = (Vec<(&'static str, DMatrix<f64>, String)>, serde_json::Value);
 
 /// The sampled loop's stationary statistics at communication step `h` [s].
-fn sampled_statistics(args: &Args, sys: &rotor_core::RotorAmbSystem, cl: &rotor_core::closed_loop::ClosedLoop, h: f64) -> Result<Sampled> {
+fn sampled_statistics(
+    args: &Args,
+    sys: &rotor_core::RotorAmbSystem,
+    cl: &rotor_core::closed_loop::ClosedLoop,
+    h: f64,
+) -> Result<Sampled> {
     let ordering = args.ordering.unwrap_or(OrderingArg::GaussSeidel);
     let lags = args.lags.unwrap_or(0);
     let stride = args.lag_stride.unwrap_or(1);
     if stride == 0 {
-        return Err(Error::arg("--lag-stride", stride, "the lag spacing must be at least 1 communication step"));
+        return Err(Error::arg(
+            "--lag-stride",
+            stride,
+            "the lag spacing must be at least 1 communication step",
+        ));
     }
     let noise = sys.noise();
-    let step_err = |e: rotor_core::RotorError| Error::arg("--sampled-step", h, format!("the sampled loop has no stationary statistics at this step: {e}"));
+    let step_err = |e: rotor_core::RotorError| {
+        Error::arg(
+            "--sampled-step",
+            h,
+            format!("the sampled loop has no stationary statistics at this step: {e}"),
+        )
+    };
     // Same state layout as A and P ([x_m; x_c]), sampled after each full
     // communication step, so C_sensor and C_disc apply to P_sampled.
-    let (f, qd) = sampled_loop_matrices(&cl.plant, &cl.controller, &noise, ordering.ordering(), h).map_err(step_err)?;
+    let (f, qd) = sampled_loop_matrices(&cl.plant, &cl.controller, &noise, ordering.ordering(), h)
+        .map_err(step_err)?;
     let pd = stationary_covariance_discrete(&f, &qd).map_err(step_err)?;
     let pd = (&pd + pd.transpose()) * 0.5;
-    let rho = f.complex_eigenvalues().iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let rho = f
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
     let residual = (&f * &pd * f.transpose() + &qd - &pd).norm() / qd.norm();
 
     // The FMU's real outputs (fmu-rotor): disc signals, then the bearing
@@ -281,7 +331,10 @@ fn sampled_statistics(args: &Args, sys: &rotor_core::RotorAmbSystem, cl: &rotor_
     let mut names = Vec::new();
     let mut units = Vec::new();
     let c_disc = cl.c_disc();
-    for (k, (sig, unit)) in [("y", "m"), ("z", "m"), ("vy", "m/s"), ("vz", "m/s")].iter().enumerate() {
+    for (k, (sig, unit)) in [("y", "m"), ("z", "m"), ("vy", "m/s"), ("vz", "m/s")]
+        .iter()
+        .enumerate()
+    {
         for d in 0..4 {
             c_rows.push(c_disc.rows(4 * k + d, 1).into_owned());
             names.push(format!("d{}_{sig}", d + 1));

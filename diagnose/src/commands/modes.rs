@@ -11,7 +11,10 @@ use std::path::PathBuf;
 use plotters::prelude::*;
 use serde_json::json;
 
-use crate::common::{check_svg_path, emit, emit_json, mode_reports, parse_speed, state_model, whirl_name, Bearings, Kind, ModeReport, ModelArg, RotorArgs, ShapeBasis, TWO_PI};
+use crate::common::{
+    check_svg_path, emit, emit_json, mode_reports, parse_speed, state_model, whirl_name, Bearings,
+    Kind, ModeReport, ModelArg, RotorArgs, ShapeBasis, TWO_PI,
+};
 use crate::error::Result;
 use crate::plot;
 use crate::table::{e, f, Table};
@@ -44,7 +47,11 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     }
     if let Some(fmax) = args.max_frequency_hz {
         if !(fmax.is_finite() && fmax > 0.0) {
-            return Err(crate::Error::arg("--max-frequency-hz", fmax, "must be finite and > 0"));
+            return Err(crate::Error::arg(
+                "--max-frequency-hz",
+                fmax,
+                "must be finite and > 0",
+            ));
         }
     }
     let sys = args.common.load_for(args.bearings)?;
@@ -55,7 +62,10 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     if args.common.json {
         emit_json(out, &json!({ "modes": modes }))?;
     } else {
-        let shown: Vec<&ModeReport> = modes.iter().filter(|m| args.max_frequency_hz.is_none_or(|fm| m.frequency_hz <= fm)).collect();
+        let shown: Vec<&ModeReport> = modes
+            .iter()
+            .filter(|m| args.max_frequency_hz.is_none_or(|fm| m.frequency_hz <= fm))
+            .collect();
         let mut text = format!(
             "Modes of {} at {} rad/s ({:.3} Hz): {}, {} model, {} states\n\n",
             args.common.label(),
@@ -72,9 +82,24 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             modes.len(),
             modes.iter().filter(|m| m.kind == Kind::Rotor).count(),
             modes.iter().filter(|m| m.kind == Kind::Controller).count(),
-            if shown.len() < modes.len() { format!(", {} shown below {} Hz", shown.len(), args.max_frequency_hz.unwrap_or(f64::INFINITY)) } else { String::new() },
-            modes.iter().map(|m| m.eigenvalue_re).fold(f64::NEG_INFINITY, f64::max),
-            if unstable > 0 { format!(" -- UNSTABLE: {unstable} mode(s) with Re(lambda) >= 0") } else { String::new() },
+            if shown.len() < modes.len() {
+                format!(
+                    ", {} shown below {} Hz",
+                    shown.len(),
+                    args.max_frequency_hz.unwrap_or(f64::INFINITY)
+                )
+            } else {
+                String::new()
+            },
+            modes
+                .iter()
+                .map(|m| m.eigenvalue_re)
+                .fold(f64::NEG_INFINITY, f64::max),
+            if unstable > 0 {
+                format!(" -- UNSTABLE: {unstable} mode(s) with Re(lambda) >= 0")
+            } else {
+                String::new()
+            },
         ));
         if speed == 0.0 {
             text.push_str("whirl at standstill: y and z decouple (degenerate pairs), so `mixed`/`forward`/`backward` there only reflects the eigenvector chosen in the pair\n");
@@ -127,29 +152,56 @@ pub fn table(modes: &[&ModeReport]) -> Table {
 
 fn draw(path: &std::path::Path, modes: &[ModeReport], fmax: Option<f64>, speed: f64) -> Result<()> {
     let pe = plot::err(path);
-    let shown: Vec<&ModeReport> = modes.iter().filter(|m| m.frequency_hz > 0.0 && fmax.is_none_or(|fm| m.frequency_hz <= fm)).collect();
+    let shown: Vec<&ModeReport> = modes
+        .iter()
+        .filter(|m| m.frequency_hz > 0.0 && fmax.is_none_or(|fm| m.frequency_hz <= fm))
+        .collect();
     let (x0, x1) = plot::log_range(shown.iter().map(|m| m.frequency_hz), 1.5);
     let (y0, y1) = plot::range(shown.iter().map(|m| m.damping_ratio.clamp(-1.0, 1.0)), 0.08);
     let root = SVGBackend::new(path, (1000, 650)).into_drawing_area();
     root.fill(&WHITE).map_err(&pe)?;
     let mut chart = ChartBuilder::on(&root)
-        .caption(format!("Modes at {speed} rad/s: damping ratio over natural frequency"), ("sans-serif", 22))
+        .caption(
+            format!("Modes at {speed} rad/s: damping ratio over natural frequency"),
+            ("sans-serif", 22),
+        )
         .margin(15)
         .x_label_area_size(50)
         .y_label_area_size(70)
         .build_cartesian_2d((x0..x1).log_scale(), y0.min(0.0)..y1)
         .map_err(&pe)?;
-    chart.configure_mesh().x_desc("natural frequency f_n [Hz]").y_desc("damping ratio zeta [-]").draw().map_err(&pe)?;
-    let series = [(Kind::Rotor, RED, "rotor modes"), (Kind::Controller, BLUE, "controller modes")];
+    chart
+        .configure_mesh()
+        .x_desc("natural frequency f_n [Hz]")
+        .y_desc("damping ratio zeta [-]")
+        .draw()
+        .map_err(&pe)?;
+    let series = [
+        (Kind::Rotor, RED, "rotor modes"),
+        (Kind::Controller, BLUE, "controller modes"),
+    ];
     for (kind, color, label) in series {
         chart
-            .draw_series(shown.iter().filter(|m| m.kind == kind).map(|m| Circle::new((m.frequency_hz, m.damping_ratio.clamp(-1.0, 1.0)), 4, color.filled())))
+            .draw_series(shown.iter().filter(|m| m.kind == kind).map(|m| {
+                Circle::new(
+                    (m.frequency_hz, m.damping_ratio.clamp(-1.0, 1.0)),
+                    4,
+                    color.filled(),
+                )
+            }))
             .map_err(&pe)?
             .label(label)
             .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
     }
-    chart.draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], BLACK.mix(0.5))).map_err(&pe)?;
-    chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).draw().map_err(&pe)?;
+    chart
+        .draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], BLACK.mix(0.5)))
+        .map_err(&pe)?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(&pe)?;
     root.present().map_err(&pe)?;
     Ok(())
 }

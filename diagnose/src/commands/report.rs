@@ -24,7 +24,12 @@ pub struct Args {
     /// Campaign directory: `<case>.csv` records with `<case>.json` sidecars.
     pub dir: PathBuf,
     /// Model file from `diagnose train`.
-    #[arg(long, value_name = "MODEL.json", required_unless_present = "train_on_healthy", conflicts_with = "train_on_healthy")]
+    #[arg(
+        long,
+        value_name = "MODEL.json",
+        required_unless_present = "train_on_healthy",
+        conflicts_with = "train_on_healthy"
+    )]
     pub model: Option<PathBuf>,
     /// Train on the campaign's healthy cases (sidecar `fault: null`) except
     /// those sharing their seed with a faulty case (the test twins, which
@@ -82,9 +87,20 @@ fn true_near_disc(segment: Option<&str>, position: Option<&str>) -> Option<usize
 
 /// The healthy cases to train on: no fault, seed not shared with a faulty case.
 fn training_split(runs: &[Run]) -> Vec<bool> {
-    let fault_seeds: Vec<u64> = runs.iter().filter(|r| r.true_fault().is_some()).filter_map(|r| r.sidecar.as_ref().and_then(|s| s.seed)).collect();
+    let fault_seeds: Vec<u64> = runs
+        .iter()
+        .filter(|r| r.true_fault().is_some())
+        .filter_map(|r| r.sidecar.as_ref().and_then(|s| s.seed))
+        .collect();
     runs.iter()
-        .map(|r| r.known_healthy() == Some(true) && !r.sidecar.as_ref().and_then(|s| s.seed).is_some_and(|s| fault_seeds.contains(&s)))
+        .map(|r| {
+            r.known_healthy() == Some(true)
+                && !r
+                    .sidecar
+                    .as_ref()
+                    .and_then(|s| s.seed)
+                    .is_some_and(|s| fault_seeds.contains(&s))
+        })
         .collect()
 }
 
@@ -92,7 +108,10 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     check_false_alarm(args.false_alarm)?;
     let lo = args.locate.options()?;
     if !args.dir.is_dir() {
-        return Err(Error::data(&args.dir, "not a directory (report reads a campaign directory)"));
+        return Err(Error::data(
+            &args.dir,
+            "not a directory (report reads a campaign directory)",
+        ));
     }
     let map = args.columns.load()?;
     let runs = runs_at(&args.dir)?;
@@ -108,20 +127,47 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             )));
         }
         let feats = extract_all(&runs, &map, &spec)?;
-        let tr: Vec<RunFeatures> = feats.iter().zip(&trained).filter(|(_, &t)| t).map(|(f, _)| f.clone()).collect();
-        let paths: Vec<String> = runs.iter().zip(&trained).filter(|(_, &t)| t).map(|(r, _)| path_string(&r.path)).collect();
-        let opts = TrainOptions { seed: args.seed, restarts: args.restarts.max(1), lm: LmOptions::default(), false_alarm: args.false_alarm.unwrap_or(0.05), ..TrainOptions::default() };
+        let tr: Vec<RunFeatures> = feats
+            .iter()
+            .zip(&trained)
+            .filter(|(_, &t)| t)
+            .map(|(f, _)| f.clone())
+            .collect();
+        let paths: Vec<String> = runs
+            .iter()
+            .zip(&trained)
+            .filter(|(_, &t)| t)
+            .map(|(r, _)| path_string(&r.path))
+            .collect();
+        let opts = TrainOptions {
+            seed: args.seed,
+            restarts: args.restarts.max(1),
+            lm: LmOptions::default(),
+            false_alarm: args.false_alarm.unwrap_or(0.05),
+            ..TrainOptions::default()
+        };
         let model = train(&spec, &tr, &paths, &opts, args.baseline.rotor()?.as_ref())?;
         if let Some(p) = &args.save_model {
             model.save(p)?;
         }
         (model, feats, trained)
     } else {
-        let path = args.model.as_ref().expect("clap: --model or --train-on-healthy");
+        let path = args
+            .model
+            .as_ref()
+            .expect("clap: --model or --train-on-healthy");
         let model = Model::load(path)?;
         let feats = extract_all(&runs, &map, &model.features)?;
-        let train_paths: Vec<PathBuf> = model.training.runs.iter().filter_map(|(_, p)| std::fs::canonicalize(p).ok()).collect();
-        let trained = runs.iter().map(|r| std::fs::canonicalize(&r.path).is_ok_and(|p| train_paths.contains(&p))).collect();
+        let train_paths: Vec<PathBuf> = model
+            .training
+            .runs
+            .iter()
+            .filter_map(|(_, p)| std::fs::canonicalize(p).ok())
+            .collect();
+        let trained = runs
+            .iter()
+            .map(|r| std::fs::canonicalize(&r.path).is_ok_and(|p| train_paths.contains(&p)))
+            .collect();
         (model, feats, trained)
     };
     for (r, x) in runs.iter().zip(&feats) {
@@ -134,17 +180,34 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         // Training cases trained in this call: their honest MSDs are the cross-validated ones.
         if trained && args.train_on_healthy {
             if let Some(cv) = model.healthy.runs.iter().find(|c| c.name == run.name) {
-                verdict = crate::diagnosis::from_msds(&model, &cv.msd, args.false_alarm, &lo, verdict.model_fit.take());
+                verdict = crate::diagnosis::from_msds(
+                    &model,
+                    &cv.msd,
+                    args.false_alarm,
+                    &lo,
+                    verdict.model_fit.take(),
+                );
             }
         }
-        results.push(CaseResult { run, verdict, trained });
+        results.push(CaseResult {
+            run,
+            verdict,
+            trained,
+        });
     }
     let seconds = t0.elapsed().as_secs_f64();
     if !args.no_plots {
-        let dir = args.plots.clone().unwrap_or_else(|| args.dir.join("diagnose-plots"));
+        let dir = args
+            .plots
+            .clone()
+            .unwrap_or_else(|| args.dir.join("diagnose-plots"));
         std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
         for c in &results {
-            draw(&dir.join(format!("{}.svg", c.run.name)), &c.run.name, &c.verdict)?;
+            draw(
+                &dir.join(format!("{}.svg", c.run.name)),
+                &c.run.name,
+                &c.verdict,
+            )?;
         }
     }
     if args.json {
@@ -168,27 +231,82 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             .collect();
         return emit_json(out, &json!({ "cases": cases }));
     }
-    let mut text = format!("Report on {} ({} cases, {seconds:.1} s)\n", args.dir.display(), results.len());
+    let mut text = format!(
+        "Report on {} ({} cases, {seconds:.1} s)\n",
+        args.dir.display(),
+        results.len()
+    );
     text.push_str(&describe(&model));
     text.push('\n');
-    let names: Vec<String> = model.networks.iter().map(|n| format!("{} MSD", n.name)).collect();
-    let mut cols: Vec<(&str, bool)> = vec![("case", true), ("true fault", true), ("verdict", true), ("xi est", false), ("conf", false), ("p", false)];
+    let names: Vec<String> = model
+        .networks
+        .iter()
+        .map(|n| format!("{} MSD", n.name))
+        .collect();
+    let mut cols: Vec<(&str, bool)> = vec![
+        ("case", true),
+        ("true fault", true),
+        ("verdict", true),
+        ("xi est", false),
+        ("conf", false),
+        ("p", false),
+    ];
     cols.extend(names.iter().map(|n| (n.as_str(), false)));
     cols.push(("", true));
     let mut t = Table::new(&cols);
-    let (mut hits, mut faulty, mut seg_ok, mut disc_ok, mut false_alarms, mut healthy_tests) = (0, 0, 0, 0, 0, 0);
+    let (mut hits, mut faulty, mut seg_ok, mut disc_ok, mut false_alarms, mut healthy_tests) =
+        (0, 0, 0, 0, 0, 0);
     for c in &results {
-        let truth = c.run.true_fault().map(|t| format!("{} {}", t.segment.as_deref().unwrap_or("?"), t.position.as_deref().unwrap_or("?")));
-        let verdict = c.verdict.location.as_ref().map_or("healthy".to_string(), |l| format!("{} {}", l.segment_name(), l.position.name()));
+        let truth = c.run.true_fault().map(|t| {
+            format!(
+                "{} {}",
+                t.segment.as_deref().unwrap_or("?"),
+                t.position.as_deref().unwrap_or("?")
+            )
+        });
+        let verdict = c
+            .verdict
+            .location
+            .as_ref()
+            .map_or("healthy".to_string(), |l| {
+                format!("{} {}", l.segment_name(), l.position.name())
+            });
         let mut cells = vec![
-            format!("{}{}", c.run.name, match (c.trained, args.train_on_healthy) { (true, true) => " (train, CV)", (true, false) => " (training run, in-sample)", _ => "" }),
-            truth.clone().unwrap_or_else(|| if c.run.known_healthy() == Some(true) { "healthy".into() } else { "?".into() }),
+            format!(
+                "{}{}",
+                c.run.name,
+                match (c.trained, args.train_on_healthy) {
+                    (true, true) => " (train, CV)",
+                    (true, false) => " (training run, in-sample)",
+                    _ => "",
+                }
+            ),
+            truth.clone().unwrap_or_else(|| {
+                if c.run.known_healthy() == Some(true) {
+                    "healthy".into()
+                } else {
+                    "?".into()
+                }
+            }),
             verdict,
-            c.verdict.model_fit.as_ref().filter(|_| c.verdict.faulty && c.verdict.method == crate::diagnosis::Locate::Model).map_or("-".into(), |m| f(m.hypotheses[0].xi, 2)),
-            if c.verdict.faulty { f(c.verdict.confidence, 2) } else { "-".into() },
+            c.verdict
+                .model_fit
+                .as_ref()
+                .filter(|_| c.verdict.faulty && c.verdict.method == crate::diagnosis::Locate::Model)
+                .map_or("-".into(), |m| f(m.hypotheses[0].xi, 2)),
+            if c.verdict.faulty {
+                f(c.verdict.confidence, 2)
+            } else {
+                "-".into()
+            },
             crate::table::e(c.verdict.p_value, 1),
         ];
-        cells.extend(c.verdict.networks.iter().map(|n| format!("{}{}", f(n.msd, 4), if n.alarm { "*" } else { " " })));
+        cells.extend(
+            c.verdict
+                .networks
+                .iter()
+                .map(|n| format!("{}{}", f(n.msd, 4), if n.alarm { "*" } else { " " })),
+        );
         let mark = match (c.run.true_fault(), &c.verdict.location) {
             (Some(t), Some(l)) => {
                 faulty += 1;
@@ -196,7 +314,11 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
                 let true_disc = true_near_disc(t.segment.as_deref(), t.position.as_deref());
                 if t.segment.as_deref() == Some(l.segment_name().as_str()) {
                     seg_ok += 1;
-                    if t.position.as_deref() == Some(l.position.name()) { "ok" } else { "segment ok" }
+                    if t.position.as_deref() == Some(l.position.name()) {
+                        "ok"
+                    } else {
+                        "segment ok"
+                    }
                 } else if true_disc.is_some() && true_disc == l.near_disc() {
                     disc_ok += 1;
                     "right disc, other segment"
@@ -228,7 +350,13 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         "\n*: above the threshold. Faulty cases detected {hits}/{faulty}, segment right {seg_ok}/{faulty} (+{disc_ok} next to the right inner disc, other segment); healthy cases flagged {false_alarms}/{healthy_tests} (training cases count only when scored by cross-validation).\n"
     ));
     if !args.no_plots {
-        text.push_str(&format!("plots: {}\n", args.plots.clone().unwrap_or_else(|| args.dir.join("diagnose-plots")).display()));
+        text.push_str(&format!(
+            "plots: {}\n",
+            args.plots
+                .clone()
+                .unwrap_or_else(|| args.dir.join("diagnose-plots"))
+                .display()
+        ));
     }
     emit(out, &text)
 }

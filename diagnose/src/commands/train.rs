@@ -10,7 +10,9 @@ use crate::data::Run;
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::nn::LmOptions;
-use crate::runargs::{collect_runs, extract_all, path_string, BaselineArgs, ColumnArgs, FeatureArgs};
+use crate::runargs::{
+    collect_runs, extract_all, path_string, BaselineArgs, ColumnArgs, FeatureArgs,
+};
 use crate::table::{e, f, Table};
 use crate::training::{train, TrainOptions, MIN_RUNS};
 
@@ -58,7 +60,13 @@ pub fn healthy_runs(paths: &[PathBuf]) -> Result<(Vec<Run>, Vec<String>)> {
                 (None, _) => runs.push(r),
                 (Some(_), true) => skipped.push(r.name.clone()),
                 (Some(f), false) => {
-                    return Err(Error::data(&r.path, format!("not healthy: its sidecar says fault {:?} at {:?}", f.segment, f.position)));
+                    return Err(Error::data(
+                        &r.path,
+                        format!(
+                            "not healthy: its sidecar says fault {:?} at {:?}",
+                            f.segment, f.position
+                        ),
+                    ));
                 }
             }
         }
@@ -75,30 +83,56 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         return Err(Error::arg("--max-iter", 0, "must be >= 1"));
     }
     if !(args.false_alarm > 0.0 && args.false_alarm < 1.0) {
-        return Err(Error::arg("--false-alarm", args.false_alarm, "must be in (0, 1)"));
+        return Err(Error::arg(
+            "--false-alarm",
+            args.false_alarm,
+            "must be in (0, 1)",
+        ));
     }
     let map = args.columns.load()?;
     let rotor = args.baseline.rotor()?;
     let (runs, skipped) = healthy_runs(&args.healthy)?;
     if runs.len() < MIN_RUNS {
-        return Err(Error::Diagnosis(format!("{} healthy run(s) found in {:?}: training needs at least {MIN_RUNS}", runs.len(), args.healthy)));
+        return Err(Error::Diagnosis(format!(
+            "{} healthy run(s) found in {:?}: training needs at least {MIN_RUNS}",
+            runs.len(),
+            args.healthy
+        )));
     }
     let t0 = std::time::Instant::now();
     let feats = extract_all(&runs, &map, &spec)?;
     let t_feat = t0.elapsed().as_secs_f64();
-    let opts = TrainOptions { seed: args.seed, restarts: args.restarts, lm: LmOptions { max_iter: args.max_iter, ..LmOptions::default() }, false_alarm: args.false_alarm, ..TrainOptions::default() };
+    let opts = TrainOptions {
+        seed: args.seed,
+        restarts: args.restarts,
+        lm: LmOptions {
+            max_iter: args.max_iter,
+            ..LmOptions::default()
+        },
+        false_alarm: args.false_alarm,
+        ..TrainOptions::default()
+    };
     let paths: Vec<String> = runs.iter().map(|r| path_string(&r.path)).collect();
     let model = train(&spec, &feats, &paths, &opts, rotor.as_ref())?;
     let t_train = t0.elapsed().as_secs_f64() - t_feat;
     model.save(&args.out)?;
     if args.json {
-        return emit_json(out, &summary_json(&model, &args.out, skipped, t_feat, t_train));
+        return emit_json(
+            out,
+            &summary_json(&model, &args.out, skipped, t_feat, t_train),
+        );
     }
     let mut text = describe(&model);
     if !skipped.is_empty() {
-        text.push_str(&format!("skipped (faulty by their sidecar): {}\n", skipped.join(", ")));
+        text.push_str(&format!(
+            "skipped (faulty by their sidecar): {}\n",
+            skipped.join(", ")
+        ));
     }
-    text.push_str(&format!("features {t_feat:.1} s, training {t_train:.1} s; wrote {}\n", args.out.display()));
+    text.push_str(&format!(
+        "features {t_feat:.1} s, training {t_train:.1} s; wrote {}\n",
+        args.out.display()
+    ));
     emit(out, &text)
 }
 
@@ -132,7 +166,12 @@ pub fn describe(model: &Model) -> String {
         ("sd ln", false),
         ("threshold", false),
     ]);
-    for ((n, d), st) in model.networks.iter().zip(&fs.networks).zip(&model.healthy.per_network) {
+    for ((n, d), st) in model
+        .networks
+        .iter()
+        .zip(&fs.networks)
+        .zip(&model.healthy.per_network)
+    {
         let ins: Vec<&str> = d.inputs.iter().map(|t| t.label.as_str()).collect();
         t.row(vec![
             n.name.clone(),
@@ -160,7 +199,13 @@ pub fn describe(model: &Model) -> String {
     text
 }
 
-fn summary_json(model: &Model, path: &std::path::Path, skipped: Vec<String>, t_feat: f64, t_train: f64) -> serde_json::Value {
+fn summary_json(
+    model: &Model,
+    path: &std::path::Path,
+    skipped: Vec<String>,
+    t_feat: f64,
+    t_train: f64,
+) -> serde_json::Value {
     let alpha = model.healthy.false_alarm;
     json!({
         "model": path.display().to_string(),

@@ -9,7 +9,9 @@ use rotor_core::analysis::unbalance_response;
 use serde::Serialize;
 use serde_json::json;
 
-use crate::common::{check_svg_path, emit, emit_json, state_model, Bearings, ModelArg, RotorArgs, SpeedRange, TWO_PI};
+use crate::common::{
+    check_svg_path, emit, emit_json, state_model, Bearings, ModelArg, RotorArgs, SpeedRange, TWO_PI,
+};
 use crate::error::Result;
 use crate::plot;
 use crate::table::{e, f, Table};
@@ -43,7 +45,12 @@ pub struct DiscResponse {
 
 impl DiscResponse {
     fn new(y: Complex<f64>, z: Complex<f64>) -> DiscResponse {
-        DiscResponse { y_amplitude_m: y.norm(), y_phase_deg: y.arg().to_degrees(), z_amplitude_m: z.norm(), z_phase_deg: z.arg().to_degrees() }
+        DiscResponse {
+            y_amplitude_m: y.norm(),
+            y_phase_deg: y.arg().to_degrees(),
+            z_amplitude_m: z.norm(),
+            z_phase_deg: z.arg().to_degrees(),
+        }
     }
 }
 
@@ -63,7 +70,11 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     }
     let sys = args.common.load_for(args.bearings)?;
     let op = sys.spec.operation.speed_rad_s;
-    let range = args.speeds.clone().unwrap_or(SpeedRange { from: 0.0, to: (2.0 * op).max(1.0), n: 101 });
+    let range = args.speeds.clone().unwrap_or(SpeedRange {
+        from: 0.0,
+        to: (2.0 * op).max(1.0),
+        n: 101,
+    });
     let names: Vec<String> = sys.spec.discs.iter().map(|d| d.name.clone()).collect();
     let unbalance = sys.unbalance();
     let response = |speed: f64| -> Result<Point> {
@@ -72,9 +83,17 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         let c = sm.c_disc.rows(0, 8).into_owned();
         let y = unbalance_response(&sm.a, &sm.b_force, &c, &unbalance, speed);
         let stable = sm.a.complex_eigenvalues().iter().all(|l| l.re < 0.0);
-        Ok(Point { speed_rad_s: speed, stable, discs: (0..4).map(|d| DiscResponse::new(y[d], y[4 + d])).collect() })
+        Ok(Point {
+            speed_rad_s: speed,
+            stable,
+            discs: (0..4).map(|d| DiscResponse::new(y[d], y[4 + d])).collect(),
+        })
     };
-    let points: Vec<Point> = range.speeds().into_iter().map(response).collect::<Result<_>>()?;
+    let points: Vec<Point> = range
+        .speeds()
+        .into_iter()
+        .map(response)
+        .collect::<Result<_>>()?;
     let at_running = response(op)?;
     // Peak of each disc's larger amplitude over the grid.
     let peaks: Vec<_> = (0..4)
@@ -84,7 +103,11 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         })
         .collect();
     let u = &sys.spec.unbalance;
-    let unstable: Vec<f64> = points.iter().filter(|p| !p.stable).map(|p| p.speed_rad_s).collect();
+    let unstable: Vec<f64> = points
+        .iter()
+        .filter(|p| !p.stable)
+        .map(|p| p.speed_rad_s)
+        .collect();
     if !unstable.is_empty() {
         eprintln!("diagnose: warning: the system is unstable at {} of the speeds (first {} rad/s): no steady state there", unstable.len(), unstable[0]);
     }
@@ -112,22 +135,45 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             u.mass_eccentricity_kg_m,
             u.phase_rad
         );
-        let header = [("speed [rad/s]", false), ("1X [Hz]", false), ("disc", true), ("|y| [m]", false), ("phase y [deg]", false), ("|z| [m]", false), ("phase z [deg]", false)];
+        let header = [
+            ("speed [rad/s]", false),
+            ("1X [Hz]", false),
+            ("disc", true),
+            ("|y| [m]", false),
+            ("phase y [deg]", false),
+            ("|z| [m]", false),
+            ("phase z [deg]", false),
+        ];
         let block = |pts: &[&Point]| {
             let mut t = Table::new(&header);
             for p in pts {
                 for (d, r) in p.discs.iter().enumerate() {
-                    t.row(vec![f(p.speed_rad_s, 2), f(p.speed_rad_s / TWO_PI, 3), names[d].clone(), e(r.y_amplitude_m, 4), f(r.y_phase_deg, 2), e(r.z_amplitude_m, 4), f(r.z_phase_deg, 2)]);
+                    t.row(vec![
+                        f(p.speed_rad_s, 2),
+                        f(p.speed_rad_s / TWO_PI, 3),
+                        names[d].clone(),
+                        e(r.y_amplitude_m, 4),
+                        f(r.y_phase_deg, 2),
+                        e(r.z_amplitude_m, 4),
+                        f(r.z_phase_deg, 2),
+                    ]);
                 }
             }
             t.render()
         };
         s.push_str(&block(&points.iter().collect::<Vec<_>>()));
-        s.push_str(&format!("\nAt the running speed (operation.speed_rad_s = {op} rad/s):\n"));
+        s.push_str(&format!(
+            "\nAt the running speed (operation.speed_rad_s = {op} rad/s):\n"
+        ));
         s.push_str(&block(&[&at_running]));
         s.push_str("\nPeak amplitude over the range:\n");
         for p in peaks.iter().flatten() {
-            s.push_str(&format!("  {}: {:.4e} m at {} rad/s\n", p["disc"].as_str().unwrap_or("?"), p["amplitude_m"].as_f64().unwrap_or(f64::NAN), p["speed_rad_s"].as_f64().unwrap_or(f64::NAN)));
+            s.push_str(&format!(
+                "  {}: {:.4e} m at {} rad/s\n",
+                p["disc"].as_str().unwrap_or("?"),
+                p["amplitude_m"].as_f64().unwrap_or(f64::NAN),
+                p["speed_rad_s"].as_f64().unwrap_or(f64::NAN)
+            ));
         }
         emit(out, &s)?;
     }
@@ -141,7 +187,14 @@ fn draw(path: &Path, points: &[Point], names: &[String], op: f64) -> Result<()> 
     let pe = plot::err(path);
     let x0 = points.first().map_or(0.0, |p| p.speed_rad_s);
     let x1 = points.last().map_or(1.0, |p| p.speed_rad_s).max(x0 + 1e-9);
-    let (y0, y1) = plot::log_range(points.iter().flat_map(|p| p.discs.iter().flat_map(|d| [d.y_amplitude_m, d.z_amplitude_m])), 2.0);
+    let (y0, y1) = plot::log_range(
+        points.iter().flat_map(|p| {
+            p.discs
+                .iter()
+                .flat_map(|d| [d.y_amplitude_m, d.z_amplitude_m])
+        }),
+        2.0,
+    );
     let root = SVGBackend::new(path, (1100, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(&pe)?;
     let mut chart = ChartBuilder::on(&root)
@@ -151,31 +204,59 @@ fn draw(path: &Path, points: &[Point], names: &[String], op: f64) -> Result<()> 
         .y_label_area_size(80)
         .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
         .map_err(&pe)?;
-    chart.configure_mesh().x_desc("spin speed [rad/s]").y_desc("amplitude [m]").y_label_formatter(&|v| format!("{v:.0e}")).draw().map_err(&pe)?;
+    chart
+        .configure_mesh()
+        .x_desc("spin speed [rad/s]")
+        .y_desc("amplitude [m]")
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .draw()
+        .map_err(&pe)?;
     let colors = [RED, BLUE, RGBColor(0, 140, 0), RGBColor(200, 0, 200)];
     // d1, d2 wide and d3, d4 narrow on top: a symmetric rotor's mirror discs stay visible.
     let widths = [5, 5, 2, 2];
     for (d, name) in names.iter().enumerate().take(4) {
         let color = colors[d];
         let width = widths[d];
-        let ys: Vec<(f64, f64)> = points.iter().map(|p| (p.speed_rad_s, p.discs[d].y_amplitude_m)).filter(|p| p.1 > 0.0).collect();
+        let ys: Vec<(f64, f64)> = points
+            .iter()
+            .map(|p| (p.speed_rad_s, p.discs[d].y_amplitude_m))
+            .filter(|p| p.1 > 0.0)
+            .collect();
         chart
             .draw_series(LineSeries::new(ys, color.stroke_width(width)))
             .map_err(&pe)?
             .label(format!("{name} y (line), z (dots)"))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(width)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(width))
+            });
         chart
-            .draw_series(points.iter().filter(|p| p.discs[d].z_amplitude_m > 0.0).map(|p| Circle::new((p.speed_rad_s, p.discs[d].z_amplitude_m), 2, color.filled())))
+            .draw_series(
+                points
+                    .iter()
+                    .filter(|p| p.discs[d].z_amplitude_m > 0.0)
+                    .map(|p| {
+                        Circle::new((p.speed_rad_s, p.discs[d].z_amplitude_m), 2, color.filled())
+                    }),
+            )
             .map_err(&pe)?;
     }
     if op >= x0 && op <= x1 {
         chart
-            .draw_series(LineSeries::new([(op, y0), (op, y1)], BLACK.mix(0.5).stroke_width(1)))
+            .draw_series(LineSeries::new(
+                [(op, y0), (op, y1)],
+                BLACK.mix(0.5).stroke_width(1),
+            ))
             .map_err(&pe)?
             .label(format!("running speed {op} rad/s"))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.5)));
     }
-    chart.configure_series_labels().position(SeriesLabelPosition::LowerRight).background_style(WHITE.mix(0.85)).border_style(BLACK).draw().map_err(&pe)?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(&pe)?;
     root.present().map_err(&pe)?;
     Ok(())
 }

@@ -59,7 +59,10 @@ pub struct Correlations {
 impl Correlations {
     /// `R_ab` at lags `0..=max_lag`, if computed.
     pub fn get(&self, a: usize, b: usize) -> Option<&[f64]> {
-        self.pairs.iter().position(|&p| p == (a, b)).map(|i| self.values[i].as_slice())
+        self.pairs
+            .iter()
+            .position(|&p| p == (a, b))
+            .map(|i| self.values[i].as_slice())
     }
 
     /// `R_ab(m)` for a signed lag: `R_ab(-m) = R_ba(m)`; `Some(0)` beyond

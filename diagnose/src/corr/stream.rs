@@ -69,12 +69,26 @@ fn multiply_add(sr: &mut [f64], si: &mut [f64], xr: &[f64], xi: &[f64], yr: &[f6
 /// The same operations four wide: no FMA, so bit-identical to the SSE2 build.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
-unsafe fn multiply_add_avx(sr: &mut [f64], si: &mut [f64], xr: &[f64], xi: &[f64], yr: &[f64], yi: &[f64]) {
+unsafe fn multiply_add_avx(
+    sr: &mut [f64],
+    si: &mut [f64],
+    xr: &[f64],
+    xi: &[f64],
+    yr: &[f64],
+    yi: &[f64],
+) {
     multiply_add_scalar(sr, si, xr, xi, yr, yi)
 }
 
 #[inline(always)]
-fn multiply_add_scalar(sr: &mut [f64], si: &mut [f64], xr: &[f64], xi: &[f64], yr: &[f64], yi: &[f64]) {
+fn multiply_add_scalar(
+    sr: &mut [f64],
+    si: &mut [f64],
+    xr: &[f64],
+    xi: &[f64],
+    yr: &[f64],
+    yi: &[f64],
+) {
     let n = sr.len();
     let (si, xr, xi, yr, yi) = (&mut si[..n], &xr[..n], &xi[..n], &yr[..n], &yi[..n]);
     for k in 0..n {
@@ -91,7 +105,10 @@ struct Spectrum {
 
 impl Spectrum {
     fn zeros(n: usize) -> Spectrum {
-        Spectrum { re: vec![0.0; n], im: vec![0.0; n] }
+        Spectrum {
+            re: vec![0.0; n],
+            im: vec![0.0; n],
+        }
     }
 }
 
@@ -105,13 +122,21 @@ impl Correlator {
         let mut planner = FftPlanner::new();
         let fft = planner.plan_fft_forward(nfft);
         let ifft = planner.plan_fft_inverse(nfft);
-        let scratch = vec![Complex::default(); fft.get_inplace_scratch_len().max(ifft.get_inplace_scratch_len())];
+        let scratch = vec![
+            Complex::default();
+            fft.get_inplace_scratch_len()
+                .max(ifft.get_inplace_scratch_len())
+        ];
         let mut used = vec![(false, false); n_signals];
         for &(a, b) in pairs {
             used[a].0 = true;
             used[b].1 = true;
         }
-        let spectra = |u: fn(&(bool, bool)) -> bool| used.iter().map(|x| Spectrum::zeros(if u(x) { bins } else { 0 })).collect();
+        let spectra = |u: fn(&(bool, bool)) -> bool| {
+            used.iter()
+                .map(|x| Spectrum::zeros(if u(x) { bins } else { 0 }))
+                .collect()
+        };
         Correlator {
             options,
             n_signals,
@@ -121,7 +146,9 @@ impl Correlator {
             block,
             fft,
             ifft,
-            buf: (0..n_signals).map(|_| Vec::with_capacity(block + l)).collect(),
+            buf: (0..n_signals)
+                .map(|_| Vec::with_capacity(block + l))
+                .collect(),
             acc: vec![Spectrum::zeros(bins); pairs.len()],
             shift: None,
             total: vec![0.0; n_signals],
@@ -169,7 +196,18 @@ impl Correlator {
     fn process(&mut self, lead: usize, lagged: usize) {
         let l = self.options.max_lag;
         if self.shift.is_none() {
-            self.shift = Some(self.buf.iter().map(|b| if b.is_empty() { 0.0 } else { b.iter().sum::<f64>() / b.len() as f64 }).collect());
+            self.shift = Some(
+                self.buf
+                    .iter()
+                    .map(|b| {
+                        if b.is_empty() {
+                            0.0
+                        } else {
+                            b.iter().sum::<f64>() / b.len() as f64
+                        }
+                    })
+                    .collect(),
+            );
         }
         let shift = self.shift.as_ref().expect("set above");
         let first = self.head[0].is_empty() && self.n_signals > 0;
@@ -188,7 +226,10 @@ impl Correlator {
             let w = &mut self.work;
             for (t, d) in w.iter_mut().enumerate() {
                 let v = if t < lagged { x[t] - c } else { 0.0 };
-                *d = Complex::new(if t < lead && as_lead { v } else { 0.0 }, if as_lag { v } else { 0.0 });
+                *d = Complex::new(
+                    if t < lead && as_lead { v } else { 0.0 },
+                    if as_lag { v } else { 0.0 },
+                );
             }
             self.fft.process_with_scratch(w, &mut self.scratch);
             for k in 0..bins {
@@ -209,7 +250,14 @@ impl Correlator {
         for (acc, &(a, b)) in self.acc.iter_mut().zip(&self.pairs) {
             let (x, y) = (&self.lead[a], &self.lag[b]);
             let (sr, si) = (&mut acc.re[..bins], &mut acc.im[..bins]);
-            multiply_add(sr, si, &x.re[..bins], &x.im[..bins], &y.re[..bins], &y.im[..bins]);
+            multiply_add(
+                sr,
+                si,
+                &x.re[..bins],
+                &x.im[..bins],
+                &y.re[..bins],
+                &y.im[..bins],
+            );
         }
     }
 
@@ -218,16 +266,39 @@ impl Correlator {
         let l = self.options.max_lag;
         let n = self.n;
         if n <= l {
-            return Err(Error::Diagnosis(format!("{n} samples: too short for lags up to {l} samples (needs more than {l})")));
+            return Err(Error::Diagnosis(format!(
+                "{n} samples: too short for lags up to {l} samples (needs more than {l})"
+            )));
         }
         let rest = self.buf[0].len();
         if rest > 0 {
             self.process(rest, rest);
         }
-        let shift = self.shift.clone().unwrap_or_else(|| vec![0.0; self.n_signals]);
+        let shift = self
+            .shift
+            .clone()
+            .unwrap_or_else(|| vec![0.0; self.n_signals]);
         // Last L shifted samples of each signal (the buffer keeps at least them).
-        let tail: Vec<Vec<f64>> = self.buf.iter().zip(&shift).map(|(b, c)| b[b.len() - l.min(b.len())..].iter().map(|v| v - c).collect()).collect();
-        let centre: Vec<f64> = (0..self.n_signals).map(|s| if self.options.remove_mean { self.total[s] / n as f64 } else { -shift[s] }).collect();
+        let tail: Vec<Vec<f64>> = self
+            .buf
+            .iter()
+            .zip(&shift)
+            .map(|(b, c)| {
+                b[b.len() - l.min(b.len())..]
+                    .iter()
+                    .map(|v| v - c)
+                    .collect()
+            })
+            .collect();
+        let centre: Vec<f64> = (0..self.n_signals)
+            .map(|s| {
+                if self.options.remove_mean {
+                    self.total[s] / n as f64
+                } else {
+                    -shift[s]
+                }
+            })
+            .collect();
         let mut values = Vec::with_capacity(self.pairs.len());
         // 1/4: the doubled spectra of `process`.
         let scale = 0.25 / self.nfft as f64;
@@ -235,9 +306,14 @@ impl Correlator {
         for (acc, &(a, b)) in self.acc.iter().zip(&self.pairs) {
             // The spectrum of a real sequence: Hermitian.
             for (k, w) in self.work.iter_mut().enumerate() {
-                *w = if k < self.bins { Complex::new(acc.re[k], acc.im[k]) } else { Complex::new(acc.re[nfft - k], -acc.im[nfft - k]) };
+                *w = if k < self.bins {
+                    Complex::new(acc.re[k], acc.im[k])
+                } else {
+                    Complex::new(acc.re[nfft - k], -acc.im[nfft - k])
+                };
             }
-            self.ifft.process_with_scratch(&mut self.work, &mut self.scratch);
+            self.ifft
+                .process_with_scratch(&mut self.work, &mut self.scratch);
             let (ma, mb) = (centre[a], centre[b]);
             let (mut tail_a, mut head_b) = (0.0, 0.0);
             let mut r = Vec::with_capacity(l + 1);
@@ -248,7 +324,8 @@ impl Correlator {
                 }
                 let p = self.work[k].re * scale;
                 let nk = (n - k) as f64;
-                let s = p - mb * (self.total[a] - tail_a) - ma * (self.total[b] - head_b) + nk * ma * mb;
+                let s = p - mb * (self.total[a] - tail_a) - ma * (self.total[b] - head_b)
+                    + nk * ma * mb;
                 r.push(match self.options.estimator {
                     Estimator::Unbiased => s / nk,
                     Estimator::Biased => s / n as f64,
@@ -256,7 +333,12 @@ impl Correlator {
             }
             values.push(r);
         }
-        Ok(Correlations { n, options: self.options, pairs: self.pairs, values })
+        Ok(Correlations {
+            n,
+            options: self.options,
+            pairs: self.pairs,
+            values,
+        })
     }
 }
 
@@ -267,7 +349,14 @@ mod tests {
     /// Direct double loop, the definition.
     fn direct(a: &[f64], b: &[f64], l: usize, remove_mean: bool, est: Estimator) -> Vec<f64> {
         let n = a.len();
-        let (ma, mb) = if remove_mean { (a.iter().sum::<f64>() / n as f64, b.iter().sum::<f64>() / n as f64) } else { (0.0, 0.0) };
+        let (ma, mb) = if remove_mean {
+            (
+                a.iter().sum::<f64>() / n as f64,
+                b.iter().sum::<f64>() / n as f64,
+            )
+        } else {
+            (0.0, 0.0)
+        };
         (0..=l)
             .map(|k| {
                 let s: f64 = (0..n - k).map(|t| (a[t] - ma) * (b[t + k] - mb)).sum();
@@ -301,7 +390,11 @@ mod tests {
             let (a, b) = signals(n);
             for remove_mean in [true, false] {
                 for est in [Estimator::Unbiased, Estimator::Biased] {
-                    let opts = CorrOptions { max_lag: l, remove_mean, estimator: est };
+                    let opts = CorrOptions {
+                        max_lag: l,
+                        remove_mean,
+                        estimator: est,
+                    };
                     let pairs = [(0, 1), (1, 0), (0, 0), (1, 1)];
                     let mut c = Correlator::new(2, &pairs, opts);
                     for t in 0..n {
@@ -314,7 +407,12 @@ mod tests {
                         let got = r.get(i, j).unwrap();
                         let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
                         for k in 0..=l {
-                            assert!((got[k] - want[k]).abs() <= 1e-12 * scale, "n {n} l {l} pair {i}{j} k {k}: {} vs {}", got[k], want[k]);
+                            assert!(
+                                (got[k] - want[k]).abs() <= 1e-12 * scale,
+                                "n {n} l {l} pair {i}{j} k {k}: {} vs {}",
+                                got[k],
+                                want[k]
+                            );
                         }
                     }
                 }
@@ -324,7 +422,15 @@ mod tests {
 
     #[test]
     fn too_short_is_an_error() {
-        let mut c = Correlator::new(1, &[(0, 0)], CorrOptions { max_lag: 5, remove_mean: true, estimator: Estimator::Biased });
+        let mut c = Correlator::new(
+            1,
+            &[(0, 0)],
+            CorrOptions {
+                max_lag: 5,
+                remove_mean: true,
+                estimator: Estimator::Biased,
+            },
+        );
         for _ in 0..5 {
             c.push(&[1.0]);
         }

@@ -41,7 +41,8 @@ impl ColumnMap {
     /// Reads a column map file (TOML); errors name the file and the line.
     pub fn from_file(path: &Path) -> Result<ColumnMap> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let mut map: ColumnMap = toml::from_str(&text).map_err(|e| Error::data(path, format!("column map: {}", e.to_string().trim_end())))?;
+        let mut map: ColumnMap = toml::from_str(&text)
+            .map_err(|e| Error::data(path, format!("column map: {}", e.to_string().trim_end())))?;
         map.source = Some(path.to_path_buf());
         Ok(map)
     }
@@ -57,7 +58,12 @@ impl ColumnMap {
 
     /// Position of the time column and of each signal in `headers`.
     /// Errors name the missing (or ambiguous) signals and list the columns found.
-    pub fn resolve(&self, file: &Path, headers: &[String], signals: &[String]) -> Result<(usize, Vec<usize>)> {
+    pub fn resolve(
+        &self,
+        file: &Path,
+        headers: &[String],
+        signals: &[String],
+    ) -> Result<(usize, Vec<usize>)> {
         let mut problems = Vec::new();
         let time = match self.find(headers, self.time_name(), self.time.is_some()) {
             Ok(i) => Some(i),
@@ -84,13 +90,30 @@ impl ColumnMap {
                 if headers.len() > 60 {
                     shown.push("...");
                 }
-                let via = self.source.as_ref().map(|p| format!(" (column map {})", p.display())).unwrap_or_default();
-                Err(Error::data(file, format!("{}{via}; the {} columns found are: {}", problems.join("; "), headers.len(), shown.join(", "))))
+                let via = self
+                    .source
+                    .as_ref()
+                    .map(|p| format!(" (column map {})", p.display()))
+                    .unwrap_or_default();
+                Err(Error::data(
+                    file,
+                    format!(
+                        "{}{via}; the {} columns found are: {}",
+                        problems.join("; "),
+                        headers.len(),
+                        shown.join(", ")
+                    ),
+                ))
             }
         }
     }
 
-    fn find(&self, headers: &[String], name: &str, exact_only: bool) -> std::result::Result<usize, String> {
+    fn find(
+        &self,
+        headers: &[String],
+        name: &str,
+        exact_only: bool,
+    ) -> std::result::Result<usize, String> {
         if let Some(i) = headers.iter().position(|h| h == name) {
             return Ok(i);
         }
@@ -98,11 +121,19 @@ impl ColumnMap {
             return Err(format!("no column `{name}` (named by the column map)"));
         }
         let suffix = format!(".{name}");
-        let hits: Vec<usize> = (0..headers.len()).filter(|&i| headers[i].ends_with(&suffix)).collect();
+        let hits: Vec<usize> = (0..headers.len())
+            .filter(|&i| headers[i].ends_with(&suffix))
+            .collect();
         match hits.as_slice() {
             [i] => Ok(*i),
             [] => Err(format!("no column `{name}` or `<prefix>.{name}`")),
-            many => Err(format!("ambiguous: {} (name one in a column map, --columns FILE)", many.iter().map(|&i| format!("`{}`", headers[i])).collect::<Vec<_>>().join(", "))),
+            many => Err(format!(
+                "ambiguous: {} (name one in a column map, --columns FILE)",
+                many.iter()
+                    .map(|&i| format!("`{}`", headers[i]))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )),
         }
     }
 }
@@ -120,18 +151,35 @@ mod tests {
         let m = ColumnMap::default();
         let heads = h(&["time", "plant.d1_y", "d2_y", "controller.x_y1_1"]);
         let sig = h(&["d1_y", "d2_y", "x_y1_1"]);
-        assert_eq!(m.resolve(Path::new("f"), &heads, &sig).unwrap(), (0, vec![1, 2, 3]));
+        assert_eq!(
+            m.resolve(Path::new("f"), &heads, &sig).unwrap(),
+            (0, vec![1, 2, 3])
+        );
         let mut m = ColumnMap::default();
         m.columns.insert("d2_y".into(), "plant.d1_y".into());
-        assert_eq!(m.resolve(Path::new("f"), &heads, &h(&["d2_y"])).unwrap().1, vec![1]);
+        assert_eq!(
+            m.resolve(Path::new("f"), &heads, &h(&["d2_y"])).unwrap().1,
+            vec![1]
+        );
     }
 
     #[test]
     fn missing_and_ambiguous_are_named() {
         let m = ColumnMap::default();
         let heads = h(&["t", "a.d1_y", "b.d1_y"]);
-        let e = m.resolve(Path::new("run.csv"), &heads, &h(&["d1_y", "d3_vy"])).unwrap_err().to_string();
-        for needle in ["run.csv", "time column", "`d1_y`", "ambiguous", "`a.d1_y`", "`d3_vy`", "columns found are: t, a.d1_y, b.d1_y"] {
+        let e = m
+            .resolve(Path::new("run.csv"), &heads, &h(&["d1_y", "d3_vy"]))
+            .unwrap_err()
+            .to_string();
+        for needle in [
+            "run.csv",
+            "time column",
+            "`d1_y`",
+            "ambiguous",
+            "`a.d1_y`",
+            "`d3_vy`",
+            "columns found are: t, a.d1_y, b.d1_y",
+        ] {
             assert!(e.contains(needle), "{needle}: {e}");
         }
     }

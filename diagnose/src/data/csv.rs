@@ -17,14 +17,29 @@ use crate::error::{Error, Result};
 pub const DT_TOLERANCE: f64 = 1e-6;
 
 /// Reads `path` row by row, passing `(t, values of signals)` to `sink`.
-pub fn read(path: &Path, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<TimeAxis> {
+pub fn read(
+    path: &Path,
+    map: &ColumnMap,
+    signals: &[String],
+    sink: &mut RowSink<'_>,
+) -> Result<TimeAxis> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     read_from(path, file, map, signals, sink)
 }
 
 /// As [`read`], from any byte source; `path` names it in the errors.
-pub fn read_from(path: &Path, file: impl std::io::Read, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<TimeAxis> {
-    let mut rdr = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).buffer_capacity(1 << 16).from_reader(file);
+pub fn read_from(
+    path: &Path,
+    file: impl std::io::Read,
+    map: &ColumnMap,
+    signals: &[String],
+    sink: &mut RowSink<'_>,
+) -> Result<TimeAxis> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .trim(csv::Trim::All)
+        .buffer_capacity(1 << 16)
+        .from_reader(file);
     let headers: Vec<String> = rdr
         .headers()
         .map_err(|e| csv_error(path, e))?
@@ -47,8 +62,21 @@ pub fn read_from(path: &Path, file: impl std::io::Read, map: &ColumnMap, signals
         let line = rec.position().map_or(0, |p| p.line());
         let field = |i: usize| -> Result<f64> {
             let raw = rec.get(i).unwrap_or_default();
-            let text = std::str::from_utf8(raw).map_err(|_| Error::data(path, format!("line {line}, column `{}`: not UTF-8", headers[i])))?;
-            let v: f64 = text.parse().map_err(|_| Error::data(path, format!("line {line}, column `{}`: `{text}` is not a number", headers[i])))?;
+            let text = std::str::from_utf8(raw).map_err(|_| {
+                Error::data(
+                    path,
+                    format!("line {line}, column `{}`: not UTF-8", headers[i]),
+                )
+            })?;
+            let v: f64 = text.parse().map_err(|_| {
+                Error::data(
+                    path,
+                    format!(
+                        "line {line}, column `{}`: `{text}` is not a number",
+                        headers[i]
+                    ),
+                )
+            })?;
             if !v.is_finite() {
                 return Err(Error::data(path, format!("line {line}, column `{}`: value `{text}` is not finite (NaN/Inf rows cannot be correlated)", headers[i])));
             }
@@ -58,16 +86,22 @@ pub fn read_from(path: &Path, file: impl std::io::Read, map: &ColumnMap, signals
         for (v, &i) in values.iter_mut().zip(&idx) {
             *v = field(i)?;
         }
-        axis.push(t).map_err(|m| Error::data(path, format!("line {line}: {m}")))?;
+        axis.push(t)
+            .map_err(|m| Error::data(path, format!("line {line}: {m}")))?;
         sink(Row { t, values: &values })?;
     }
     axis.finish().map_err(|m| Error::data(path, m))
 }
 
 fn csv_error(path: &Path, e: csv::Error) -> Error {
-    let at = e.position().map(|p| format!("line {}: ", p.line())).unwrap_or_default();
+    let at = e
+        .position()
+        .map(|p| format!("line {}: ", p.line()))
+        .unwrap_or_default();
     let what = match e.kind() {
-        csv::ErrorKind::UnequalLengths { expected_len, len, .. } => format!("{len} fields where the header has {expected_len}"),
+        csv::ErrorKind::UnequalLengths {
+            expected_len, len, ..
+        } => format!("{len} fields where the header has {expected_len}"),
         csv::ErrorKind::Io(io) => io.to_string(),
         _ => e.to_string(),
     };
@@ -114,9 +148,16 @@ impl TimeChecker {
             (Some(t0), Some(_)) => {
                 // The mean step over the record: immune to the last-bit jitter of t = k h.
                 let dt = (self.prev - t0) / (self.rows - 1) as f64;
-                Ok(TimeAxis { t0, dt, rows: self.rows })
+                Ok(TimeAxis {
+                    t0,
+                    dt,
+                    rows: self.rows,
+                })
             }
-            _ => Err(format!("{} data row(s): a record needs at least two", self.rows)),
+            _ => Err(format!(
+                "{} data row(s): a record needs at least two",
+                self.rows
+            )),
         }
     }
 }

@@ -26,11 +26,27 @@ pub fn number(text: &str) -> f64 {
     text.parse().unwrap_or(f64::NAN)
 }
 
-const NON_FINITE: [&str; 12] = ["NaN", "-NaN", "nan", "-nan", "Infinity", "-Infinity", "+Infinity", "inf", "-inf", "+inf", "infinity", "-infinity"];
+const NON_FINITE: [&str; 12] = [
+    "NaN",
+    "-NaN",
+    "nan",
+    "-nan",
+    "Infinity",
+    "-Infinity",
+    "+Infinity",
+    "inf",
+    "-inf",
+    "+inf",
+    "infinity",
+    "-infinity",
+];
 
 /// Calls `field(key, value)` for each field in order; the first error
 /// (the scanner's, with its byte offset, or `field`'s) ends the scan.
-pub fn scan<'a>(text: &'a [u8], mut field: impl FnMut(&str, Value<'a>) -> Result<(), String>) -> Result<(), String> {
+pub fn scan<'a>(
+    text: &'a [u8],
+    mut field: impl FnMut(&str, Value<'a>) -> Result<(), String>,
+) -> Result<(), String> {
     let mut s = Scanner { b: text, i: 0 };
     s.ws();
     s.expect(b'{', "`{` (a message is one JSON object)")?;
@@ -59,7 +75,10 @@ pub fn scan<'a>(text: &'a [u8], mut field: impl FnMut(&str, Value<'a>) -> Result
     }
     s.ws();
     if s.i != s.b.len() {
-        return Err(format!("not valid JSON: bytes after the object at byte {}", s.i));
+        return Err(format!(
+            "not valid JSON: bytes after the object at byte {}",
+            s.i
+        ));
     }
     Ok(())
 }
@@ -82,9 +101,18 @@ impl<'a> Scanner<'a> {
 
     fn err(&self, wanted: &str) -> String {
         match self.peek() {
-            None => format!("not valid JSON: the message ends where {wanted} was expected (byte {})", self.i),
-            Some(c) if c.is_ascii_graphic() => format!("not valid JSON: `{}` at byte {} where {wanted} was expected", c as char, self.i),
-            Some(c) => format!("not valid JSON: byte 0x{c:02x} at byte {} where {wanted} was expected", self.i),
+            None => format!(
+                "not valid JSON: the message ends where {wanted} was expected (byte {})",
+                self.i
+            ),
+            Some(c) if c.is_ascii_graphic() => format!(
+                "not valid JSON: `{}` at byte {} where {wanted} was expected",
+                c as char, self.i
+            ),
+            Some(c) => format!(
+                "not valid JSON: byte 0x{c:02x} at byte {} where {wanted} was expected",
+                self.i
+            ),
         }
     }
 
@@ -104,22 +132,35 @@ impl<'a> Scanner<'a> {
         let mut escaped = false;
         loop {
             match self.peek() {
-                None => return Err(format!("not valid JSON: the key starting at byte {start} is not closed")),
+                None => {
+                    return Err(format!(
+                        "not valid JSON: the key starting at byte {start} is not closed"
+                    ))
+                }
                 Some(b'"') => break,
                 Some(b'\\') => {
                     escaped = true;
                     self.i += 2;
                 }
-                Some(c) if c < 0x20 => return Err(format!("not valid JSON: control byte 0x{c:02x} in the key at byte {}", self.i)),
+                Some(c) if c < 0x20 => {
+                    return Err(format!(
+                        "not valid JSON: control byte 0x{c:02x} in the key at byte {}",
+                        self.i
+                    ))
+                }
                 Some(_) => self.i += 1,
             }
         }
         self.i += 1;
         let raw = &self.b[start..self.i];
         if escaped {
-            serde_json::from_slice::<String>(raw).map(Cow::Owned).map_err(|e| format!("not valid JSON: the key at byte {start}: {e}"))
+            serde_json::from_slice::<String>(raw)
+                .map(Cow::Owned)
+                .map_err(|e| format!("not valid JSON: the key at byte {start}: {e}"))
         } else {
-            std::str::from_utf8(&raw[1..raw.len() - 1]).map(Cow::Borrowed).map_err(|_| format!("not valid JSON: the key at byte {start} is not UTF-8"))
+            std::str::from_utf8(&raw[1..raw.len() - 1])
+                .map(Cow::Borrowed)
+                .map_err(|_| format!("not valid JSON: the key at byte {start} is not UTF-8"))
         }
     }
 
@@ -129,14 +170,22 @@ impl<'a> Scanner<'a> {
             Some(b'"') => "a string",
             Some(b'{') => "an object",
             Some(b'[') => "an array",
-            Some(b't' | b'f') if self.b[start..].starts_with(b"true") || self.b[start..].starts_with(b"false") => "a boolean",
+            Some(b't' | b'f')
+                if self.b[start..].starts_with(b"true")
+                    || self.b[start..].starts_with(b"false") =>
+            {
+                "a boolean"
+            }
             None => return Err(self.err("a value")),
             Some(_) => "",
         };
         if !kind.is_empty() {
-            return Err(format!("field `{key}`: {kind} is not a number (diagnose reads flat objects of numbers)"));
+            return Err(format!(
+                "field `{key}`: {kind} is not a number (diagnose reads flat objects of numbers)"
+            ));
         }
-        while matches!(self.peek(), Some(c) if c.is_ascii_alphanumeric() || matches!(c, b'+' | b'-' | b'.')) {
+        while matches!(self.peek(), Some(c) if c.is_ascii_alphanumeric() || matches!(c, b'+' | b'-' | b'.'))
+        {
             self.i += 1;
         }
         if self.i == start {
@@ -149,7 +198,9 @@ impl<'a> Scanner<'a> {
         } else if tok == "null" || NON_FINITE.contains(&tok) {
             Ok(Value::NonFinite(tok))
         } else {
-            Err(format!("field `{key}`: `{tok}` is not a number (not valid JSON at byte {start})"))
+            Err(format!(
+                "field `{key}`: `{tok}` is not a number (not valid JSON at byte {start})"
+            ))
         }
     }
 }
@@ -207,7 +258,10 @@ mod tests {
 
     #[test]
     fn flat_objects_in_order() {
-        let f = fields(r#" {"time":0.0002, "d1_y" : -6.51386407895919e-8,"a\"b":1E+3,"n":null,"x":NaN} "#).unwrap();
+        let f = fields(
+            r#" {"time":0.0002, "d1_y" : -6.51386407895919e-8,"a\"b":1E+3,"n":null,"x":NaN} "#,
+        )
+        .unwrap();
         let keys: Vec<&str> = f.iter().map(|(k, _)| k.as_str()).collect();
         assert_eq!(keys, ["time", "d1_y", "a\"b", "n", "x"]);
         assert_eq!(f[1].1, Value::Number("-6.51386407895919e-8"));
@@ -218,8 +272,15 @@ mod tests {
 
     #[test]
     fn json_number_grammar_agrees_with_serde_json() {
-        for t in ["0", "-0", "1", "10", "1.5", "-0.25e-3", "1E5", "01", "1.", ".5", "-", "1e", "1e+", "+1", "0x10", "1.5.2", "--1", "1e5.0"] {
-            assert_eq!(is_json_number(t.as_bytes()), serde_json::from_str::<serde_json::Number>(t).is_ok(), "{t}");
+        for t in [
+            "0", "-0", "1", "10", "1.5", "-0.25e-3", "1E5", "01", "1.", ".5", "-", "1e", "1e+",
+            "+1", "0x10", "1.5.2", "--1", "1e5.0",
+        ] {
+            assert_eq!(
+                is_json_number(t.as_bytes()),
+                serde_json::from_str::<serde_json::Number>(t).is_ok(),
+                "{t}"
+            );
         }
     }
 

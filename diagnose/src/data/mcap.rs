@@ -34,13 +34,30 @@ pub const READ_SIZE: usize = 1 << 16;
 pub const RECORD_LIMIT: usize = 16 << 20;
 
 /// Reads `path` row by row, passing `(t, values of signals)` to `sink`.
-pub fn read(path: &Path, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<TimeAxis> {
+pub fn read(
+    path: &Path,
+    map: &ColumnMap,
+    signals: &[String],
+    sink: &mut RowSink<'_>,
+) -> Result<TimeAxis> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    read_from(path, std::io::BufReader::with_capacity(READ_SIZE, file), map, signals, sink)
+    read_from(
+        path,
+        std::io::BufReader::with_capacity(READ_SIZE, file),
+        map,
+        signals,
+        sink,
+    )
 }
 
 /// As [`read`], from any byte source; `path` names it in the errors.
-pub fn read_from(path: &Path, src: impl Read, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<TimeAxis> {
+pub fn read_from(
+    path: &Path,
+    src: impl Read,
+    map: &ColumnMap,
+    signals: &[String],
+    sink: &mut RowSink<'_>,
+) -> Result<TimeAxis> {
     let mut messages = Messages::new(path, src);
     let mut rows = Rows::new(path);
     while let Some(m) = messages.next()? {
@@ -68,7 +85,13 @@ impl<'p, R: Read> Messages<'p, R> {
             .with_validate_data_section_crc(true)
             .with_validate_summary_section_crc(true)
             .with_record_length_limit(RECORD_LIMIT);
-        Messages { path, src, reader: MessageReader::new_with_options(options), bytes: 0, count: 0 }
+        Messages {
+            path,
+            src,
+            reader: MessageReader::new_with_options(options),
+            bytes: 0,
+            count: 0,
+        }
     }
 
     fn next(&mut self) -> Result<Option<Message<'static>>> {
@@ -145,20 +168,49 @@ struct Rows<'p> {
 
 impl<'p> Rows<'p> {
     fn new(path: &'p Path) -> Self {
-        Rows { path, first: Vec::new(), chans: Vec::new(), by_id: HashMap::new(), resolved: None, needed: Vec::new(), cells: Vec::new(), values: Vec::new(), have: Vec::new(), filled: 0, row_t: 0.0, axis: TimeChecker::default() }
+        Rows {
+            path,
+            first: Vec::new(),
+            chans: Vec::new(),
+            by_id: HashMap::new(),
+            resolved: None,
+            needed: Vec::new(),
+            cells: Vec::new(),
+            values: Vec::new(),
+            have: Vec::new(),
+            filled: 0,
+            row_t: 0.0,
+            axis: TimeChecker::default(),
+        }
     }
 
     fn err(&self, m: &Message<'_>, no: u64, t: Option<f64>, what: impl std::fmt::Display) -> Error {
-        let at = t.map_or_else(|| format!("log time {} ns", m.log_time), |t| format!("t = {t} s"));
-        Error::data(self.path, format!("message {no} (channel `{}`, {at}): {what}", m.channel.topic))
+        let at = t.map_or_else(
+            || format!("log time {} ns", m.log_time),
+            |t| format!("t = {t} s"),
+        );
+        Error::data(
+            self.path,
+            format!("message {no} (channel `{}`, {at}): {what}", m.channel.topic),
+        )
     }
 
-    fn message(&mut self, m: Message<'static>, no: u64, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<()> {
+    fn message(
+        &mut self,
+        m: Message<'static>,
+        no: u64,
+        map: &ColumnMap,
+        signals: &[String],
+        sink: &mut RowSink<'_>,
+    ) -> Result<()> {
         if self.resolved.is_none() {
             check_encoding(&m.channel).map_err(|w| self.err(&m, no, None, w))?;
             let t = message_time(&m.data).map_err(|w| self.err(&m, no, None, w))?;
             let repeats = self.by_id.contains_key(&m.channel.id);
-            let later = self.first.first().is_some_and(|(_, _, t0)| t0.to_bits() != t.to_bits());
+            let later = self
+                .first
+                .first()
+                .is_some_and(|(_, _, t0)| t0.to_bits() != t.to_bits());
             if !(repeats || later) {
                 self.by_id.insert(m.channel.id, self.first.len());
                 self.first.push((m, no, t));
@@ -189,7 +241,13 @@ impl<'p> Rows<'p> {
             let names = column_names(&m.channel, &fields);
             let column = (headers.len()..headers.len() + names.len()).collect();
             headers.extend(names);
-            self.chans.push(Chan { topic: m.channel.topic.clone(), stamp: vec![0; fields.len()], fields, lookup, column });
+            self.chans.push(Chan {
+                topic: m.channel.topic.clone(),
+                stamp: vec![0; fields.len()],
+                fields,
+                lookup,
+                column,
+            });
         }
         let (ti, idx) = map.resolve(self.path, &headers, signals)?;
         self.needed = vec![false; headers.len()];
@@ -210,12 +268,22 @@ impl<'p> Rows<'p> {
     fn publish(&mut self, m: &Message<'_>, no: u64, sink: &mut RowSink<'_>) -> Result<()> {
         let Some(&c) = self.by_id.get(&m.channel.id) else {
             check_encoding(&m.channel).map_err(|w| self.err(m, no, None, w))?;
-            let channels: Vec<String> = self.chans.iter().map(|c| format!("`{}`", c.topic)).collect();
+            let channels: Vec<String> = self
+                .chans
+                .iter()
+                .map(|c| format!("`{}`", c.topic))
+                .collect();
             return Err(self.err(m, no, None, format!("this channel did not publish at the first time step (channels {}): every channel must publish once per time step", channels.join(", "))));
         };
         let t = self.fill(c, m, no)?;
         if self.have[c] {
-            let missing: Vec<String> = self.chans.iter().zip(&self.have).filter(|(_, h)| !**h).map(|(c, _)| format!("`{}`", c.topic)).collect();
+            let missing: Vec<String> = self
+                .chans
+                .iter()
+                .zip(&self.have)
+                .filter(|(_, h)| !**h)
+                .map(|(c, _)| format!("`{}`", c.topic))
+                .collect();
             return Err(self.err(m, no, Some(t), format!("a second message on this channel before {} published for t = {} s (every channel must publish once per time step)", missing.join(", "), self.row_t)));
         }
         if self.filled == 0 {
@@ -233,8 +301,13 @@ impl<'p> Rows<'p> {
             for (v, &i) in self.values.iter_mut().zip(idx) {
                 *v = self.cells[i];
             }
-            self.axis.push(row_time).map_err(|w| self.err(m, no, Some(t), w))?;
-            sink(Row { t: row_time, values: &self.values })?;
+            self.axis
+                .push(row_time)
+                .map_err(|w| self.err(m, no, Some(t), w))?;
+            sink(Row {
+                t: row_time,
+                values: &self.values,
+            })?;
         }
         Ok(())
     }
@@ -254,7 +327,16 @@ impl<'p> Rows<'p> {
                 return Ok(());
             }
             // Fields come in the first message's order; look further only when they do not.
-            let pos = if ch.fields.get(next).is_some_and(|f| f == k) { next } else { ch.lookup.get(k).copied().ok_or_else(|| format!("field `{k}` is not in the channel's first message (fields: {})", list(&ch.fields)))? };
+            let pos = if ch.fields.get(next).is_some_and(|f| f == k) {
+                next
+            } else {
+                ch.lookup.get(k).copied().ok_or_else(|| {
+                    format!(
+                        "field `{k}` is not in the channel's first message (fields: {})",
+                        list(&ch.fields)
+                    )
+                })?
+            };
             next = pos + 1;
             if ch.stamp[pos] == no {
                 return Err(format!("field `{k}` twice"));
@@ -269,7 +351,12 @@ impl<'p> Rows<'p> {
             return Err(self.err(m, no, time, w));
         }
         let Some(t) = time else {
-            return Err(self.err(m, no, None, "misses field `time` (the simulation time [s], in every message cosim writes)"));
+            return Err(self.err(
+                m,
+                no,
+                None,
+                "misses field `time` (the simulation time [s], in every message cosim writes)",
+            ));
         };
         let ch = &self.chans[c];
         if let Some(p) = ch.stamp.iter().position(|&s| s != no) {
@@ -279,16 +366,37 @@ impl<'p> Rows<'p> {
         Ok(t)
     }
 
-    fn finish(mut self, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<TimeAxis> {
+    fn finish(
+        mut self,
+        map: &ColumnMap,
+        signals: &[String],
+        sink: &mut RowSink<'_>,
+    ) -> Result<TimeAxis> {
         if self.resolved.is_none() {
             if self.first.is_empty() {
-                return Err(Error::data(self.path, "no message in the file: the MCAP holds no rows"));
+                return Err(Error::data(
+                    self.path,
+                    "no message in the file: the MCAP holds no rows",
+                ));
             }
             self.setup(map, signals, sink)?;
         }
         if self.filled > 0 {
-            let missing: Vec<String> = self.chans.iter().zip(&self.have).filter(|(_, h)| !**h).map(|(c, _)| format!("`{}`", c.topic)).collect();
-            return Err(Error::data(self.path, format!("the last time step (t = {} s) has no message on {}", self.row_t, missing.join(", "))));
+            let missing: Vec<String> = self
+                .chans
+                .iter()
+                .zip(&self.have)
+                .filter(|(_, h)| !**h)
+                .map(|(c, _)| format!("`{}`", c.topic))
+                .collect();
+            return Err(Error::data(
+                self.path,
+                format!(
+                    "the last time step (t = {} s) has no message on {}",
+                    self.row_t,
+                    missing.join(", ")
+                ),
+            ));
         }
         self.axis.finish().map_err(|m| Error::data(self.path, m))
     }
@@ -304,7 +412,9 @@ fn finite(key: &str, v: Value<'_>) -> std::result::Result<f64, String> {
                 Err(format!("field `{key}`: value `{text}` is not finite (NaN/Inf rows cannot be correlated)"))
             }
         }
-        Value::NonFinite(tok) => Err(format!("field `{key}`: value `{tok}` is not finite (NaN/Inf rows cannot be correlated)")),
+        Value::NonFinite(tok) => Err(format!(
+            "field `{key}`: value `{tok}` is not finite (NaN/Inf rows cannot be correlated)"
+        )),
     }
 }
 
@@ -317,7 +427,9 @@ fn message_time(data: &[u8]) -> std::result::Result<f64, String> {
         }
         Ok(())
     })?;
-    time.ok_or_else(|| "misses field `time` (the simulation time [s], in every message cosim writes)".to_string())
+    time.ok_or_else(|| {
+        "misses field `time` (the simulation time [s], in every message cosim writes)".to_string()
+    })
 }
 
 /// JSON messages, with a JSON Schema or none.
@@ -334,20 +446,40 @@ fn check_encoding(ch: &Channel<'_>) -> std::result::Result<(), String> {
 /// cosim's `csv_columns` (one CSV header per field, in field order) when it
 /// fits the fields, else `<topic>.<field>`.
 fn column_names(ch: &Arc<Channel<'_>>, fields: &[String]) -> Vec<String> {
-    let listed: Option<Vec<String>> = ch.metadata.get("csv_columns").and_then(|s| serde_json::from_str(s).ok());
+    let listed: Option<Vec<String>> = ch
+        .metadata
+        .get("csv_columns")
+        .and_then(|s| serde_json::from_str(s).ok());
     if let Some(cols) = listed {
-        let fits = cols.len() == fields.len() && cols.iter().zip(fields).all(|(c, f)| c == f || c.strip_suffix(f.as_str()).is_some_and(|p| p.ends_with('.')));
+        let fits = cols.len() == fields.len()
+            && cols.iter().zip(fields).all(|(c, f)| {
+                c == f || c.strip_suffix(f.as_str()).is_some_and(|p| p.ends_with('.'))
+            });
         if fits {
             return cols;
         }
     }
     let topic = ch.topic.trim_start_matches('/');
-    fields.iter().map(|f| if topic.is_empty() { f.clone() } else { format!("{topic}.{f}") }).collect()
+    fields
+        .iter()
+        .map(|f| {
+            if topic.is_empty() {
+                f.clone()
+            } else {
+                format!("{topic}.{f}")
+            }
+        })
+        .collect()
 }
 
 /// At most 20 names, for a message.
 fn list(names: &[String]) -> String {
-    let mut s = names.iter().take(20).map(String::as_str).collect::<Vec<_>>().join(", ");
+    let mut s = names
+        .iter()
+        .take(20)
+        .map(String::as_str)
+        .collect::<Vec<_>>()
+        .join(", ");
     if names.len() > 20 {
         s.push_str(", ...");
     }

@@ -48,20 +48,38 @@ impl Run {
     /// A record file and its sidecar `<stem>.json` if present.
     pub fn from_file(path: &Path) -> Result<Run> {
         if !path.is_file() {
-            return Err(Error::data(path, "no such file (a run is a .csv or .mcap record or a directory of them)"));
+            return Err(Error::data(
+                path,
+                "no such file (a run is a .csv or .mcap record or a directory of them)",
+            ));
         }
         if Format::of(path).is_none() {
             return Err(Error::data(path, "not a .csv or .mcap record"));
         }
-        let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("run").to_string();
+        let name = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("run")
+            .to_string();
         let side = path.with_extension("json");
-        let sidecar = if side.is_file() { Some(Sidecar::read(&side)?) } else { None };
+        let sidecar = if side.is_file() {
+            Some(Sidecar::read(&side)?)
+        } else {
+            None
+        };
         if let Some(s) = &sidecar {
             if s.complete == Some(false) {
-                return Err(Error::data(&side, "the case is incomplete (`complete: false`: the run was interrupted); rerun it"));
+                return Err(Error::data(
+                    &side,
+                    "the case is incomplete (`complete: false`: the run was interrupted); rerun it",
+                ));
             }
         }
-        Ok(Run { name, path: path.to_path_buf(), sidecar })
+        Ok(Run {
+            name,
+            path: path.to_path_buf(),
+            sidecar,
+        })
     }
 
     /// The true fault from the sidecar; `None` when healthy or without a sidecar.
@@ -75,7 +93,12 @@ impl Run {
     }
 
     /// Streams the record's `signals` into `sink`.
-    pub fn read(&self, map: &ColumnMap, signals: &[String], sink: &mut RowSink<'_>) -> Result<TimeAxis> {
+    pub fn read(
+        &self,
+        map: &ColumnMap,
+        signals: &[String],
+        sink: &mut RowSink<'_>,
+    ) -> Result<TimeAxis> {
         match Format::of(&self.path) {
             Some(Format::Mcap) => mcap::read(&self.path, map, signals, sink),
             _ => csv::read(&self.path, map, signals, sink),
@@ -110,7 +133,16 @@ pub fn runs_at(path: &Path) -> Result<Vec<Run>> {
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.is_file() && Format::of(p).is_some())
             .collect();
-        let mut files: Vec<PathBuf> = records.iter().filter(|p| Format::of(p) == Some(Format::Csv) || !records.iter().any(|q| Format::of(q) == Some(Format::Csv) && q.file_stem() == p.file_stem())).cloned().collect();
+        let mut files: Vec<PathBuf> = records
+            .iter()
+            .filter(|p| {
+                Format::of(p) == Some(Format::Csv)
+                    || !records.iter().any(|q| {
+                        Format::of(q) == Some(Format::Csv) && q.file_stem() == p.file_stem()
+                    })
+            })
+            .cloned()
+            .collect();
         files.sort();
         if files.is_empty() {
             return Err(Error::data(path, "directory holds no .csv or .mcap record"));

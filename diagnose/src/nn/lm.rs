@@ -29,7 +29,15 @@ pub struct LmOptions {
 
 impl Default for LmOptions {
     fn default() -> Self {
-        LmOptions { max_iter: 300, mu0: 1e-3, mu_dec: 0.1, mu_inc: 10.0, mu_max: 1e10, min_grad: 1e-9, max_fail: 8 }
+        LmOptions {
+            max_iter: 300,
+            mu0: 1e-3,
+            mu_dec: 0.1,
+            mu_inc: 10.0,
+            mu_max: 1e10,
+            min_grad: 1e-9,
+            max_fail: 8,
+        }
     }
 }
 
@@ -117,7 +125,13 @@ pub struct Step {
 }
 
 /// [`train`], calling `observe` after every accepted step.
-pub fn train_observed(net: &mut Mlp, train: &Data, val: Option<&Data>, o: &LmOptions, observe: &mut dyn FnMut(Step)) -> Fit {
+pub fn train_observed(
+    net: &mut Mlp,
+    train: &Data,
+    val: Option<&Data>,
+    o: &LmOptions,
+    observe: &mut dyn FnMut(Step),
+) -> Fit {
     let p = net.weights.len();
     let n = train.len();
     let mut w = net.weights.clone();
@@ -163,7 +177,11 @@ pub fn train_observed(net: &mut Mlp, train: &Data, val: Option<&Data>, o: &LmOpt
                     w = trial;
                     err = e;
                     mu = (mu * o.mu_dec).max(1e-20);
-                    observe(Step { iteration: iterations, train_mse: err, evaluations });
+                    observe(Step {
+                        iteration: iterations,
+                        train_mse: err,
+                        evaluations,
+                    });
                     break;
                 }
             }
@@ -191,7 +209,12 @@ pub fn train_observed(net: &mut Mlp, train: &Data, val: Option<&Data>, o: &LmOpt
         }
     }
     net.weights = best.1;
-    Fit { train_mse: best.2, val_mse: val.is_some().then_some(best.0), iterations, stop }
+    Fit {
+        train_mse: best.2,
+        val_mse: val.is_some().then_some(best.0),
+        iterations,
+        stop,
+    }
 }
 
 #[cfg(test)]

@@ -27,7 +27,10 @@ impl Mlp {
     /// early stopping keeps the map smooth (the healthy samples lie on one
     /// curve in input space and the networks must extrapolate off it).
     pub fn init(sizes: &[usize], seed: u64) -> Mlp {
-        assert!(sizes.len() >= 2 && *sizes.last().unwrap() == 1, "one output");
+        assert!(
+            sizes.len() >= 2 && *sizes.last().unwrap() == 1,
+            "one output"
+        );
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut w = Vec::with_capacity(n_params(sizes));
         for l in sizes.windows(2) {
@@ -37,7 +40,10 @@ impl Mlp {
             }
             w.extend(std::iter::repeat_n(0.0, l[1]));
         }
-        Mlp { sizes: sizes.to_vec(), weights: w }
+        Mlp {
+            sizes: sizes.to_vec(),
+            weights: w,
+        }
     }
 
     pub fn n_inputs(&self) -> usize {
@@ -67,10 +73,18 @@ impl Mlp {
         let mut start = 0;
         for l in 0..nl {
             let (ni, no) = (self.sizes[l], self.sizes[l + 1]);
-            let (wm, b) = (&w[off..off + ni * no], &w[off + ni * no..off + ni * no + no]);
+            let (wm, b) = (
+                &w[off..off + ni * no],
+                &w[off + ni * no..off + ni * no + no],
+            );
             for j in 0..no {
                 let input = &acts[start..start + ni];
-                let z = b[j] + wm[j * ni..(j + 1) * ni].iter().zip(input).map(|(a, b)| a * b).sum::<f64>();
+                let z = b[j]
+                    + wm[j * ni..(j + 1) * ni]
+                        .iter()
+                        .zip(input)
+                        .map(|(a, b)| a * b)
+                        .sum::<f64>();
                 acts.push(if l + 1 < nl { sigmoid(z) } else { z });
             }
             start += ni;
@@ -128,7 +142,11 @@ mod tests {
             w[k] -= 2.0 * h;
             let down = net.forward_with(&w, &x);
             let fd = (up - down) / (2.0 * h);
-            assert!((fd - g[k]).abs() < 1e-7 * (1.0 + fd.abs()), "param {k}: {fd} vs {}", g[k]);
+            assert!(
+                (fd - g[k]).abs() < 1e-7 * (1.0 + fd.abs()),
+                "param {k}: {fd} vs {}",
+                g[k]
+            );
         }
         assert_eq!(n_params(&[5, 10, 10, 1]), 181);
     }

@@ -24,7 +24,14 @@ impl Normalizer {
         let mean = v.iter().sum::<f64>() / n;
         let var = v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n;
         let std = var.sqrt();
-        Normalizer { mean, std: if std > 0.0 && std.is_finite() { std } else { 1.0 } }
+        Normalizer {
+            mean,
+            std: if std > 0.0 && std.is_finite() {
+                std
+            } else {
+                1.0
+            },
+        }
     }
 
     pub fn apply(&self, x: f64) -> f64 {

@@ -16,7 +16,10 @@ fn smooth_data(n: usize, offset: f64) -> Data {
     let mut x = DMatrix::zeros(n, 2);
     let mut y = DVector::zeros(n);
     for i in 0..n {
-        let (u, v) = (((i as f64 * 0.618_034 + offset) % 1.0) * 2.0 - 1.0, ((i as f64 * 0.414_214 + offset) % 1.0) * 2.0 - 1.0);
+        let (u, v) = (
+            ((i as f64 * 0.618_034 + offset) % 1.0) * 2.0 - 1.0,
+            ((i as f64 * 0.414_214 + offset) % 1.0) * 2.0 - 1.0,
+        );
         x[(i, 0)] = u;
         x[(i, 1)] = v;
         y[i] = (2.0 * u).sin() + 0.5 * v * v - 0.3 * u * v;
@@ -28,7 +31,10 @@ fn smooth_data(n: usize, offset: f64) -> Data {
 fn levenberg_marquardt_fits_a_smooth_function_and_is_reproducible() {
     let train = smooth_data(300, 0.0);
     let val = smooth_data(100, 0.5);
-    let opts = LmOptions { max_iter: 200, ..LmOptions::default() };
+    let opts = LmOptions {
+        max_iter: 200,
+        ..LmOptions::default()
+    };
     let mut a = Mlp::init(&[2, 10, 10, 1], 42);
     let fa = lm::train(&mut a, &train, Some(&val), &opts);
     // The target's variance is about 0.4: a 1e-4 MSE is a relative error of ~1.5 %.
@@ -36,7 +42,13 @@ fn levenberg_marquardt_fits_a_smooth_function_and_is_reproducible() {
     let mut b = Mlp::init(&[2, 10, 10, 1], 42);
     let fb = lm::train(&mut b, &train, Some(&val), &opts);
     assert_eq!(fa, fb);
-    assert!(a.weights.iter().zip(&b.weights).all(|(x, y)| x.to_bits() == y.to_bits()), "same seed, same bits");
+    assert!(
+        a.weights
+            .iter()
+            .zip(&b.weights)
+            .all(|(x, y)| x.to_bits() == y.to_bits()),
+        "same seed, same bits"
+    );
     let mut c = Mlp::init(&[2, 10, 10, 1], 43);
     lm::train(&mut c, &train, Some(&val), &opts);
     assert_ne!(a.weights, c.weights, "another seed, other weights");
@@ -53,9 +65,18 @@ fn campaign() -> &'static Path {
         let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("diagnose-synthetic-campaign");
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
-        let mut cases: Vec<Case> = (1..=5).map(|s| Case::healthy(&format!("healthy-seed{s}"), s, DURATION_S)).collect();
+        let mut cases: Vec<Case> = (1..=5)
+            .map(|s| Case::healthy(&format!("healthy-seed{s}"), s, DURATION_S))
+            .collect();
         cases.push(Case::healthy("healthy-test", 100, DURATION_S));
-        cases.push(Case::fault("fault-s2-centre-xi0.3", Segment::S2, FaultPosition::Centre, 0.3, 100, DURATION_S));
+        cases.push(Case::fault(
+            "fault-s2-centre-xi0.3",
+            Segment::S2,
+            FaultPosition::Centre,
+            0.3,
+            100,
+            DURATION_S,
+        ));
         std::thread::scope(|s| {
             for chunk in cases.chunks(cases.len().div_ceil(2)) {
                 let dir = &dir;
@@ -71,12 +92,31 @@ fn model() -> &'static str {
     MODEL.get_or_init(|| {
         let dir = campaign();
         let out = dir.join("model.json").to_string_lossy().into_owned();
-        let healthy: Vec<String> = (1..=5).map(|s| dir.join(format!("healthy-seed{s}.csv")).to_string_lossy().into_owned()).collect();
-        let mut args = vec!["train", "--out", out.as_str(), "--restarts", "2", "--seed", "7", "--healthy"];
+        let healthy: Vec<String> = (1..=5)
+            .map(|s| {
+                dir.join(format!("healthy-seed{s}.csv"))
+                    .to_string_lossy()
+                    .into_owned()
+            })
+            .collect();
+        let mut args = vec![
+            "train",
+            "--out",
+            out.as_str(),
+            "--restarts",
+            "2",
+            "--seed",
+            "7",
+            "--healthy",
+        ];
         args.extend(healthy.iter().map(String::as_str));
         let r = run(&args);
         assert_eq!(r.code, 0, "train failed: {}", r.stderr);
-        assert!(r.stdout.contains("leave-one-out") && r.stdout.contains("A4"), "{}", r.stdout);
+        assert!(
+            r.stdout.contains("leave-one-out") && r.stdout.contains("A4"),
+            "{}",
+            r.stdout
+        );
         out
     })
 }
@@ -89,41 +129,106 @@ fn msd(v: &serde_json::Value, net: &str) -> f64 {
 fn healthy_run_passes_and_strong_s2_fault_is_found_in_s2() {
     let dir = campaign();
     let m = model();
-    let healthy = json(&["detect", "--model", m, dir.join("healthy-test.csv").to_str().unwrap(), "--json"]);
+    let healthy = json(&[
+        "detect",
+        "--model",
+        m,
+        dir.join("healthy-test.csv").to_str().unwrap(),
+        "--json",
+    ]);
     // The held-out healthy run stays below the thresholds of the networks that
     // watch s2 (A1 and A4 fit less tightly; their false alarms are the
     // stated rate's business, not this test's).
-    for net in healthy["networks"].as_array().unwrap().iter().filter(|n| n["name"] == "A2" || n["name"] == "A3") {
+    for net in healthy["networks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|n| n["name"] == "A2" || n["name"] == "A3")
+    {
         assert_eq!(net["alarm"], false, "held-out healthy run: {healthy:#}");
     }
     let plot = dir.join("fault.svg");
-    let fault = json(&["detect", "--model", m, dir.join("fault-s2-centre-xi0.3.csv").to_str().unwrap(), "--json", "--plot", plot.to_str().unwrap()]);
+    let fault = json(&[
+        "detect",
+        "--model",
+        m,
+        dir.join("fault-s2-centre-xi0.3.csv").to_str().unwrap(),
+        "--json",
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
     assert_eq!(fault["verdict"]["faulty"], true, "{fault:#}");
     assert_eq!(fault["verdict"]["segment"], "s2", "{fault:#}");
     for net in ["A2", "A3"] {
         let (h, f) = (msd(&healthy, net), msd(&fault, net));
         assert!(f > 3.0 * h, "{net}: fault MSD {f} vs healthy {h}");
-        let n = fault["networks"].as_array().unwrap().iter().find(|n| n["name"] == net).unwrap();
+        let n = fault["networks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|n| n["name"] == net)
+            .unwrap();
         assert_eq!(n["alarm"], true, "{net} alarms: {n}");
     }
     assert_eq!(fault["true_fault"]["segment"], "s2");
     let svg = std::fs::read_to_string(&plot).unwrap();
-    assert!(svg.starts_with("<svg") && svg.contains("A3"), "an SVG bar chart");
+    assert!(
+        svg.starts_with("<svg") && svg.contains("A3"),
+        "an SVG bar chart"
+    );
     // The table form names the verdict.
-    let text = run(&["detect", "--model", m, dir.join("fault-s2-centre-xi0.3.csv").to_str().unwrap()]);
+    let text = run(&[
+        "detect",
+        "--model",
+        m,
+        dir.join("fault-s2-centre-xi0.3.csv").to_str().unwrap(),
+    ]);
     assert!(text.stdout.contains("FAULT in s2"), "{}", text.stdout);
     // Model-based location (default): centre of s2, a strong statistic, the
     // healthy run's statistic unremarkable; the MSD rule is reported beside it.
     assert_eq!(fault["verdict"]["method"], "model");
     assert_eq!(fault["verdict"]["position"], "centre", "{fault:#}");
-    assert!(fault["model_fit"]["p_value"].as_f64().unwrap() < 1e-6, "{:#}", fault["model_fit"]);
-    assert!(healthy["model_fit"]["p_value"].as_f64().unwrap() > 1e-3, "{:#}", healthy["model_fit"]);
+    assert!(
+        fault["model_fit"]["p_value"].as_f64().unwrap() < 1e-6,
+        "{:#}",
+        fault["model_fit"]
+    );
+    assert!(
+        healthy["model_fit"]["p_value"].as_f64().unwrap() > 1e-3,
+        "{:#}",
+        healthy["model_fit"]
+    );
     assert_eq!(fault["verdict"]["msd_rule"]["segment"], "s2");
-    let by_rule = json(&["detect", "--model", m, dir.join("fault-s2-centre-xi0.3.csv").to_str().unwrap(), "--json", "--locate", "msd"]);
-    assert_eq!((by_rule["verdict"]["method"].as_str(), by_rule["verdict"]["segment"].as_str()), (Some("msd"), Some("s2")));
-    let bad = run(&["detect", "--model", m, dir.join("fault-s2-centre-xi0.3.csv").to_str().unwrap(), "--near-share", "0.4"]);
+    let by_rule = json(&[
+        "detect",
+        "--model",
+        m,
+        dir.join("fault-s2-centre-xi0.3.csv").to_str().unwrap(),
+        "--json",
+        "--locate",
+        "msd",
+    ]);
+    assert_eq!(
+        (
+            by_rule["verdict"]["method"].as_str(),
+            by_rule["verdict"]["segment"].as_str()
+        ),
+        (Some("msd"), Some("s2"))
+    );
+    let bad = run(&[
+        "detect",
+        "--model",
+        m,
+        dir.join("fault-s2-centre-xi0.3.csv").to_str().unwrap(),
+        "--near-share",
+        "0.4",
+    ]);
     assert_eq!(bad.code, 2);
-    assert!(bad.stderr.contains("--near-share") && bad.stderr.contains("0.4"), "{}", bad.stderr);
+    assert!(
+        bad.stderr.contains("--near-share") && bad.stderr.contains("0.4"),
+        "{}",
+        bad.stderr
+    );
 }
 
 #[test]
@@ -131,7 +236,15 @@ fn report_lists_every_case_with_its_true_fault() {
     let dir = campaign();
     let m = model();
     let plots = dir.join("plots");
-    let v = json(&["report", dir.to_str().unwrap(), "--model", m, "--json", "--plots", plots.to_str().unwrap()]);
+    let v = json(&[
+        "report",
+        dir.to_str().unwrap(),
+        "--model",
+        m,
+        "--json",
+        "--plots",
+        plots.to_str().unwrap(),
+    ]);
     let top: Vec<&String> = v.as_object().unwrap().keys().collect();
     assert_eq!(top, ["cases"]);
     let cases = v["cases"].as_array().unwrap();
@@ -139,41 +252,93 @@ fn report_lists_every_case_with_its_true_fault() {
     for c in cases {
         // The keys, plus the model-based fields.
         let keys: Vec<&String> = c.as_object().unwrap().keys().collect();
-        for k in ["msd", "name", "position", "true_segment", "verdict_segment", "true_position", "xi_estimate", "method"] {
+        for k in [
+            "msd",
+            "name",
+            "position",
+            "true_segment",
+            "verdict_segment",
+            "true_position",
+            "xi_estimate",
+            "method",
+        ] {
             assert!(keys.iter().any(|x| *x == k), "{k} missing in {c}");
         }
         let nets: Vec<&String> = c["msd"].as_object().unwrap().keys().collect();
         assert_eq!(nets, ["A1", "A2", "A3", "A4"]);
-        assert!(plots.join(format!("{}.svg", c["name"].as_str().unwrap())).is_file());
+        assert!(plots
+            .join(format!("{}.svg", c["name"].as_str().unwrap()))
+            .is_file());
     }
     let case = |n: &str| cases.iter().find(|c| c["name"] == n).unwrap();
     let f = case("fault-s2-centre-xi0.3");
-    assert_eq!((f["true_segment"].as_str(), f["verdict_segment"].as_str(), f["position"].as_str()), (Some("s2"), Some("s2"), Some("centre")));
+    assert_eq!(
+        (
+            f["true_segment"].as_str(),
+            f["verdict_segment"].as_str(),
+            f["position"].as_str()
+        ),
+        (Some("s2"), Some("s2"), Some("centre"))
+    );
     assert_eq!(f["method"], "model");
     // xi = 0.3 is far outside the first-order range of the bank (0.7): the
     // estimate only has to say "severe".
     assert!(f["xi_estimate"].as_f64().unwrap() < 0.6, "{f}");
     let h = case("healthy-test");
     assert!(h["true_segment"].is_null(), "{h}");
-    assert_eq!(h["verdict_segment"].is_null(), h["position"].is_null(), "{h}");
+    assert_eq!(
+        h["verdict_segment"].is_null(),
+        h["position"].is_null(),
+        "{h}"
+    );
     let text = run(&["report", dir.to_str().unwrap(), "--model", m, "--no-plots"]);
     assert_eq!(text.code, 0, "{}", text.stderr);
-    assert!(text.stdout.contains("fault-s2-centre-xi0.3") && text.stdout.contains("healthy-seed1 (training run, in-sample)"), "{}", text.stdout);
+    assert!(
+        text.stdout.contains("fault-s2-centre-xi0.3")
+            && text
+                .stdout
+                .contains("healthy-seed1 (training run, in-sample)"),
+        "{}",
+        text.stdout
+    );
 }
 
 #[test]
 fn training_is_bit_identical_for_the_same_seed() {
     let dir = campaign();
-    let runs: Vec<String> = (1..=3).map(|s| dir.join(format!("healthy-seed{s}.csv")).to_string_lossy().into_owned()).collect();
+    let runs: Vec<String> = (1..=3)
+        .map(|s| {
+            dir.join(format!("healthy-seed{s}.csv"))
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
     let train = |name: &str, seed: &str| -> Vec<u8> {
         let out = dir.join(name);
-        let mut args = vec!["train", "--out", out.to_str().unwrap(), "--restarts", "1", "--max-iter", "20", "--lags", "40", "--seed", seed, "--healthy"];
+        let mut args = vec![
+            "train",
+            "--out",
+            out.to_str().unwrap(),
+            "--restarts",
+            "1",
+            "--max-iter",
+            "20",
+            "--lags",
+            "40",
+            "--seed",
+            seed,
+            "--healthy",
+        ];
         args.extend(runs.iter().map(String::as_str));
         let r = run(&args);
         assert_eq!(r.code, 0, "{}", r.stderr);
         std::fs::read(out).unwrap()
     };
-    let (a, b, c) = (train("m-a.json", "3"), train("m-b.json", "3"), train("m-c.json", "4"));
+    let (a, b, c) = (
+        train("m-a.json", "3"),
+        train("m-b.json", "3"),
+        train("m-c.json", "4"),
+    );
     assert!(a == b, "same seed, same model file");
     assert!(a != c, "another seed, another model");
 }

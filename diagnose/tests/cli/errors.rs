@@ -3,11 +3,17 @@
 
 use crate::util::{refused, rotor_file, rotor_with};
 
-
 #[test]
 fn bad_rotor_files_exit_2_naming_file_field_and_value() {
     use rotor_core::spec::FaultSpec;
-    let fault = |start: f64, len: f64, xi_s: f64| FaultSpec { segment: None, position: None, start_m: Some(start), length_m: len, xi_s, xi_b: 0.7 };
+    let fault = |start: f64, len: f64, xi_s: f64| FaultSpec {
+        segment: None,
+        position: None,
+        start_m: Some(start),
+        length_m: len,
+        xi_s,
+        xi_b: 0.7,
+    };
     let cases: Vec<(String, Vec<&str>)> = vec![
         (rotor_with("negative-length", |s| s.shaft.length_m = -0.45), vec!["shaft.length_m", "-0.45"]),
         (rotor_with("disc-off-shaft", |s| s.discs[3].position_m = 0.5), vec!["discs[3].position_m", "0.5", "off the shaft"]),
@@ -24,11 +30,30 @@ fn bad_rotor_files_exit_2_naming_file_field_and_value() {
     for (path, needles) in &cases {
         let mut n = needles.clone();
         n.push(path.as_str());
-        for cmd in [&["modes", "--rotor", path.as_str()][..], &["unbalance", "--speeds", "300:315:2", "--rotor", path.as_str()], &["export", "--out", "/nonexistent-never-written", "--rotor", path.as_str()]] {
+        for cmd in [
+            &["modes", "--rotor", path.as_str()][..],
+            &[
+                "unbalance",
+                "--speeds",
+                "300:315:2",
+                "--rotor",
+                path.as_str(),
+            ],
+            &[
+                "export",
+                "--out",
+                "/nonexistent-never-written",
+                "--rotor",
+                path.as_str(),
+            ],
+        ] {
             refused(cmd, &n);
         }
     }
-    refused(&["modes", "--rotor", "/no/such/rotor.toml"], &["/no/such/rotor.toml"]);
+    refused(
+        &["modes", "--rotor", "/no/such/rotor.toml"],
+        &["/no/such/rotor.toml"],
+    );
 }
 
 #[test]
@@ -47,9 +72,15 @@ fn bad_arguments_exit_2() {
         (&["modes", "--speed", "nan"], "--speed"),
         (&["modes", "--model", "tiny"], "--model"),
         (&["modes", "--plot", "/tmp/x.png"], "--plot"),
-        (&["campbell", "--max-frequency-hz", "-3"], "--max-frequency-hz"),
+        (
+            &["campbell", "--max-frequency-hz", "-3"],
+            "--max-frequency-hz",
+        ),
         (&["export"], "--out"),
-        (&["export", "--out", "/tmp/x", "--format", "csv"], "--format"),
+        (
+            &["export", "--out", "/tmp/x", "--format", "csv"],
+            "--format",
+        ),
         (&["no-such-command"], "no-such-command"),
     ] {
         refused(args, &[needle]);

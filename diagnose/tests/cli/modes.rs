@@ -10,7 +10,11 @@ fn json_parses_is_sorted_and_counts_every_state() {
     for (model, states) in [("full", 72), ("reduced", 56)] {
         let v = json(&["modes", "--json", "--model", model]);
         let obj = v.as_object().unwrap();
-        assert_eq!(obj.keys().collect::<Vec<_>>(), vec!["modes"], "top level is exactly {{\"modes\": [...]}}");
+        assert_eq!(
+            obj.keys().collect::<Vec<_>>(),
+            vec!["modes"],
+            "top level is exactly {{\"modes\": [...]}}"
+        );
         let modes = v["modes"].as_array().unwrap();
         let mut count = 0;
         let mut last = 0.0;
@@ -18,17 +22,37 @@ fn json_parses_is_sorted_and_counts_every_state() {
             let f = m["frequency_hz"].as_f64().unwrap();
             assert!(f >= last, "sorted by frequency: {f} after {last}");
             last = f;
-            assert!(m["damping_ratio"].as_f64().unwrap() > 0.0, "default loop is stable: {m}");
-            assert!(["forward", "backward", "mixed", "none"].contains(&m["whirl"].as_str().unwrap()), "{m}");
-            assert!(["rotor", "controller"].contains(&m["kind"].as_str().unwrap()), "{m}");
-            count += if m["eigenvalue_im"].as_f64().unwrap() > 0.0 { 2 } else { 1 };
+            assert!(
+                m["damping_ratio"].as_f64().unwrap() > 0.0,
+                "default loop is stable: {m}"
+            );
+            assert!(
+                ["forward", "backward", "mixed", "none"].contains(&m["whirl"].as_str().unwrap()),
+                "{m}"
+            );
+            assert!(
+                ["rotor", "controller"].contains(&m["kind"].as_str().unwrap()),
+                "{m}"
+            );
+            count += if m["eigenvalue_im"].as_f64().unwrap() > 0.0 {
+                2
+            } else {
+                1
+            };
         }
-        assert_eq!(count, states, "{model}: every eigenvalue is reported once per conjugate pair");
+        assert_eq!(
+            count, states,
+            "{model}: every eigenvalue is reported once per conjugate pair"
+        );
     }
     // The human table has units in the header.
     let r = run(&["modes"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
-    assert!(r.stdout.contains("f_n [Hz]") && r.stdout.contains("zeta [-]"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("f_n [Hz]") && r.stdout.contains("zeta [-]"),
+        "{}",
+        r.stdout
+    );
 }
 
 /// Pinned-pinned Timoshenko beam with rigid discs by Rayleigh-Ritz, written
@@ -86,7 +110,9 @@ fn stiff_linear_bearings_give_the_pinned_pinned_timoshenko_frequencies() {
     // The Ritz series converges slowly where the disc forces kink the shear
     // (error ~ 1/N): extrapolate from two sizes.
     let (r1, r2) = (pinned_pinned_ritz(100), pinned_pinned_ritz(300));
-    let exact: Vec<f64> = (0..3).map(|i| r2[i] - (r1[i] - r2[i]) * (1.0 / 300.0) / (1.0 / 100.0 - 1.0 / 300.0)).collect();
+    let exact: Vec<f64> = (0..3)
+        .map(|i| r2[i] - (r1[i] - r2[i]) * (1.0 / 300.0) / (1.0 / 100.0 - 1.0 / 300.0))
+        .collect();
     // Sanity of the reference itself: the first mode is the 30 Hz hand estimate
     // (EI (pi/L)^4 L/2 over rho A L/2 + 2 md sin^2(60 deg)).
     assert!((exact[0] - 29.76).abs() < 0.05, "{exact:?}");
@@ -97,48 +123,121 @@ fn stiff_linear_bearings_give_the_pinned_pinned_timoshenko_frequencies() {
         s.damping.disc_viscous_n_s_m = 0.0;
         s.damping.stiffness_proportional_s = 0.0;
     });
-    let rows = mode_rows(&json(&["modes", "--rotor", &fine, "--bearings", "linear:1e9:0", "--speed", "0", "--json"]));
+    let rows = mode_rows(&json(&[
+        "modes",
+        "--rotor",
+        &fine,
+        "--bearings",
+        "linear:1e9:0",
+        "--speed",
+        "0",
+        "--json",
+    ]));
     for (i, (ex, tol)) in exact.iter().zip([1e-5, 5e-5, 5e-4]).enumerate() {
         for f in [rows[2 * i].f, rows[2 * i + 1].f] {
-            assert!(rel(f, *ex) < tol, "fine mesh, mode {}: FE {f} Hz vs pinned-pinned {ex} Hz", i + 1);
+            assert!(
+                rel(f, *ex) < tol,
+                "fine mesh, mode {}: FE {f} Hz vs pinned-pinned {ex} Hz",
+                i + 1
+            );
         }
     }
     // The shipped 6-node mesh (with its light damping): the first bending
     // modes to 0.05 %, the third (coarse 0.15 m elements) to 0.6 %.
-    let rows = mode_rows(&json(&["modes", "--bearings", "linear:1e9:0", "--speed", "0", "--json"]));
+    let rows = mode_rows(&json(&[
+        "modes",
+        "--bearings",
+        "linear:1e9:0",
+        "--speed",
+        "0",
+        "--json",
+    ]));
     for (i, (ex, tol)) in exact.iter().zip([5e-4, 5e-4, 6e-3]).enumerate() {
         for f in [rows[2 * i].f, rows[2 * i + 1].f] {
-            assert!(rel(f, *ex) < tol, "default mesh, mode {}: FE {f} Hz vs pinned-pinned {ex} Hz", i + 1);
+            assert!(
+                rel(f, *ex) < tol,
+                "default mesh, mode {}: FE {f} Hz vs pinned-pinned {ex} Hz",
+                i + 1
+            );
         }
     }
-    assert!(rows.iter().all(|m| m.kind == "rotor"), "no controller on linear bearings");
+    assert!(
+        rows.iter().all(|m| m.kind == "rotor"),
+        "no controller on linear bearings"
+    );
 }
 
 #[test]
 fn standstill_pairs_are_degenerate_and_split_backward_below_forward_with_speed() {
-    let still = mode_rows(&json(&["modes", "--bearings", "linear:1e9:0", "--speed", "0", "--json"]));
-    let spin = mode_rows(&json(&["modes", "--bearings", "linear:1e9:0", "--speed", "315", "--json"]));
+    let still = mode_rows(&json(&[
+        "modes",
+        "--bearings",
+        "linear:1e9:0",
+        "--speed",
+        "0",
+        "--json",
+    ]));
+    let spin = mode_rows(&json(&[
+        "modes",
+        "--bearings",
+        "linear:1e9:0",
+        "--speed",
+        "315",
+        "--json",
+    ]));
     for k in 0..4 {
         let (a, b) = (&still[2 * k], &still[2 * k + 1]);
-        assert!(rel(a.f, b.f) < 1e-6, "standstill: y and z modes coincide: {} vs {}", a.f, b.f);
+        assert!(
+            rel(a.f, b.f) < 1e-6,
+            "standstill: y and z modes coincide: {} vs {}",
+            a.f,
+            b.f
+        );
         let (bw, fw) = (&spin[2 * k], &spin[2 * k + 1]);
-        assert_eq!((bw.whirl.as_str(), fw.whirl.as_str()), ("backward", "forward"), "pair {k} at 315 rad/s");
-        assert!(bw.fd < a.fd && fw.fd > a.fd, "pair {k}: gyroscopic split {} < {} < {}", bw.fd, a.fd, fw.fd);
-        assert!(rel(fw.fd, bw.fd) > 1e-3, "pair {k}: visible split {} vs {}", bw.fd, fw.fd);
+        assert_eq!(
+            (bw.whirl.as_str(), fw.whirl.as_str()),
+            ("backward", "forward"),
+            "pair {k} at 315 rad/s"
+        );
+        assert!(
+            bw.fd < a.fd && fw.fd > a.fd,
+            "pair {k}: gyroscopic split {} < {} < {}",
+            bw.fd,
+            a.fd,
+            fw.fd
+        );
+        assert!(
+            rel(fw.fd, bw.fd) > 1e-3,
+            "pair {k}: visible split {} vs {}",
+            bw.fd,
+            fw.fd
+        );
     }
 }
 
 #[test]
 fn amb_loop_modes_include_rotor_and_controller_modes() {
     let rows = mode_rows(&json(&["modes", "--speed", "315", "--json"]));
-    let rotor: Vec<_> = rows.iter().filter(|m| m.kind == "rotor" && m.zeta < 0.99).collect();
+    let rotor: Vec<_> = rows
+        .iter()
+        .filter(|m| m.kind == "rotor" && m.zeta < 0.99)
+        .collect();
     assert!(rows.iter().any(|m| m.kind == "controller"));
     // The first rotor pair of the AMB-supported rotor is the first bending pair,
     // split by the gyroscopic effect into backward below forward.
-    assert_eq!((rotor[0].whirl.as_str(), rotor[1].whirl.as_str()), ("backward", "forward"));
+    assert_eq!(
+        (rotor[0].whirl.as_str(), rotor[1].whirl.as_str()),
+        ("backward", "forward")
+    );
     assert!(rotor[0].fd < rotor[1].fd);
     let v = json(&["modes", "--speed", "315", "--json"]);
-    let first = v["modes"].as_array().unwrap().iter().find(|m| m["kind"] == "rotor").unwrap().clone();
+    let first = v["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["kind"] == "rotor")
+        .unwrap()
+        .clone();
     assert_eq!(first["shape"], "bending", "{first}");
 }
 
@@ -146,7 +245,10 @@ fn amb_loop_modes_include_rotor_and_controller_modes() {
 fn linear_bearing_model_is_assembled_like_the_amb_system() {
     // `diagnose` builds the mechanical model for linear bearings without the
     // AMB loop check; it must be the very same assembly.
-    for spec in [rotor_core::RotorSpec::default(), rotor_core::spec::PaperCase::all()[4].apply(&rotor_core::RotorSpec::default())] {
+    for spec in [
+        rotor_core::RotorSpec::default(),
+        rotor_core::spec::PaperCase::all()[4].apply(&rotor_core::RotorSpec::default()),
+    ] {
         let a = rotor_core::RotorAmbSystem::from_spec(&spec).unwrap();
         let b = rotor_core::RotorAmbSystem::without_loop_check(&spec).unwrap();
         assert_eq!(a.full, b.full);
@@ -161,9 +263,23 @@ fn linear_bearing_model_is_assembled_like_the_amb_system() {
     });
     let r = run(&["modes", "--rotor", &undamped]);
     assert_eq!(r.code, 2, "{}", r.stdout);
-    assert!(r.stderr.contains("controller") && r.stderr.contains("unstable"), "{}", r.stderr);
-    let rows = mode_rows(&json(&["modes", "--rotor", &undamped, "--bearings", "linear:1e6:0", "--json"]));
-    assert!(rows.iter().all(|m| m.zeta.abs() < 1e-6), "undamped rotor on undamped bearings: purely imaginary eigenvalues");
+    assert!(
+        r.stderr.contains("controller") && r.stderr.contains("unstable"),
+        "{}",
+        r.stderr
+    );
+    let rows = mode_rows(&json(&[
+        "modes",
+        "--rotor",
+        &undamped,
+        "--bearings",
+        "linear:1e6:0",
+        "--json",
+    ]));
+    assert!(
+        rows.iter().all(|m| m.zeta.abs() < 1e-6),
+        "undamped rotor on undamped bearings: purely imaginary eigenvalues"
+    );
 }
 
 #[test]
@@ -177,7 +293,10 @@ fn overdamped_modes_have_no_whirl_and_oscillating_ones_keep_theirs() {
     let modes = v["modes"].as_array().unwrap();
     let mut near_real_pairs = 0;
     for m in modes {
-        let (re, im) = (m["eigenvalue_re"].as_f64().unwrap(), m["eigenvalue_im"].as_f64().unwrap());
+        let (re, im) = (
+            m["eigenvalue_re"].as_f64().unwrap(),
+            m["eigenvalue_im"].as_f64().unwrap(),
+        );
         let whirl = m["whirl"].as_str().unwrap();
         if im.abs() <= 0.1 * re.abs() {
             assert_eq!(whirl, "none", "overdamped: {m}");
@@ -189,17 +308,35 @@ fn overdamped_modes_have_no_whirl_and_oscillating_ones_keep_theirs() {
             assert_ne!(whirl, "none", "oscillating: {m}");
         }
     }
-    assert!(near_real_pairs >= 1, "the case in question exists: a complex pair with a tiny imaginary part");
+    assert!(
+        near_real_pairs >= 1,
+        "the case in question exists: a complex pair with a tiny imaginary part"
+    );
     // The 1.05 Hz integrator modes in particular, both of them.
-    let slow: Vec<_> = modes.iter().filter(|m| m["frequency_hz"].as_f64().unwrap() < 2.0).collect();
-    assert!(slow.len() >= 2 && slow.iter().all(|m| m["whirl"] == "none" && m["kind"] == "controller"), "{slow:?}");
+    let slow: Vec<_> = modes
+        .iter()
+        .filter(|m| m["frequency_hz"].as_f64().unwrap() < 2.0)
+        .collect();
+    assert!(
+        slow.len() >= 2
+            && slow
+                .iter()
+                .all(|m| m["whirl"] == "none" && m["kind"] == "controller"),
+        "{slow:?}"
+    );
     // Oscillating controller modes (zeta ~ 0.7 near 150 Hz) still whirl.
     assert!(
-        modes.iter().any(|m| m["kind"] == "controller" && m["damping_ratio"].as_f64().unwrap() < 0.9 && (m["whirl"] == "forward" || m["whirl"] == "backward")),
+        modes.iter().any(|m| m["kind"] == "controller"
+            && m["damping_ratio"].as_f64().unwrap() < 0.9
+            && (m["whirl"] == "forward" || m["whirl"] == "backward")),
         "oscillating controller modes keep their sense"
     );
     // The human table says what `none` means.
     let r = run(&["modes", "--speed", "315"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
-    assert!(r.stdout.contains("whirl `none`: real or overdamped"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("whirl `none`: real or overdamped"),
+        "{}",
+        r.stdout
+    );
 }

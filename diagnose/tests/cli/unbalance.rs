@@ -18,7 +18,10 @@ fn amplitudes(point: &serde_json::Value) -> Vec<Complex<f64>> {
     let mut out = Vec::new();
     for plane in ["y", "z"] {
         for d in discs {
-            out.push(Complex::from_polar(get(d, &format!("{plane}_amplitude_m")), get(d, &format!("{plane}_phase_deg")).to_radians()));
+            out.push(Complex::from_polar(
+                get(d, &format!("{plane}_amplitude_m")),
+                get(d, &format!("{plane}_phase_deg")).to_radians(),
+            ));
         }
     }
     out
@@ -48,11 +51,14 @@ fn response_at_running_speed_is_the_frequency_response_there() {
     let iw = Complex::new(0.0, speed);
     for i in 0..n {
         for j in 0..n {
-            z[(i, j)] = c(mech.k[(i, j)]) - c(speed * speed * mech.m[(i, j)]) + iw * c(mech.c[(i, j)] + speed * mech.g[(i, j)]);
+            z[(i, j)] = c(mech.k[(i, j)]) - c(speed * speed * mech.m[(i, j)])
+                + iw * c(mech.c[(i, j)] + speed * mech.g[(i, j)]);
         }
     }
     let amb = sys.amb();
-    let bearing = c(amb.displacement_stiffness()) - c(amb.current_stiffness() * amb.amplifier_gain_a_v * amb.sensor_gain_v_m) * sys.transfer_function.eval(iw);
+    let bearing = c(amb.displacement_stiffness())
+        - c(amb.current_stiffness() * amb.amplifier_gain_a_v * amb.sensor_gain_v_m)
+            * sys.transfer_function.eval(iw);
     for &d in &mech.bearing_dofs {
         z[(d, d)] -= bearing;
     }
@@ -71,8 +77,18 @@ fn response_at_running_speed_is_the_frequency_response_there() {
         for plane in 0..2 {
             let row = 4 * plane + d;
             let dyn_stiff = q[mech.disc_dofs[d][plane]];
-            assert!((got[row] - dyn_stiff).norm() < 1e-9 * scale, "disc {d} plane {plane}: {} vs dynamic stiffness {}", got[row], dyn_stiff);
-            assert!((got[row] - y_h[row]).norm() < 1e-9 * scale, "disc {d} plane {plane}: {} vs H(iW) F {}", got[row], y_h[row]);
+            assert!(
+                (got[row] - dyn_stiff).norm() < 1e-9 * scale,
+                "disc {d} plane {plane}: {} vs dynamic stiffness {}",
+                got[row],
+                dyn_stiff
+            );
+            assert!(
+                (got[row] - y_h[row]).norm() < 1e-9 * scale,
+                "disc {d} plane {plane}: {} vs H(iW) F {}",
+                got[row],
+                y_h[row]
+            );
         }
     }
 }
@@ -87,16 +103,35 @@ fn response_is_symmetric_like_the_rotor() {
         let scale = a.iter().map(|x| x.norm()).fold(0.0, f64::max);
         for plane in 0..2 {
             let o = 4 * plane;
-            assert!((a[o] - a[o + 3]).norm() < 1e-9 * scale, "d1 vs d4 at {}", p["speed_rad_s"]);
-            assert!((a[o + 1] - a[o + 2]).norm() < 1e-9 * scale, "d2 vs d3 at {}", p["speed_rad_s"]);
+            assert!(
+                (a[o] - a[o + 3]).norm() < 1e-9 * scale,
+                "d1 vs d4 at {}",
+                p["speed_rad_s"]
+            );
+            assert!(
+                (a[o + 1] - a[o + 2]).norm() < 1e-9 * scale,
+                "d2 vs d3 at {}",
+                p["speed_rad_s"]
+            );
         }
         for d in 0..4 {
             // z = -i y: same amplitude, 90 degrees behind (forward circular orbit).
-            assert!((a[4 + d] - a[d] * Complex::new(0.0, -1.0)).norm() < 1e-9 * scale, "orbit of disc {d} at {}", p["speed_rad_s"]);
+            assert!(
+                (a[4 + d] - a[d] * Complex::new(0.0, -1.0)).norm() < 1e-9 * scale,
+                "orbit of disc {d} at {}",
+                p["speed_rad_s"]
+            );
         }
     }
     // Linear bearings too.
-    let v = json(&["unbalance", "--speeds", "100:300:3", "--bearings", "linear:1e6:10", "--json"]);
+    let v = json(&[
+        "unbalance",
+        "--speeds",
+        "100:300:3",
+        "--bearings",
+        "linear:1e6:10",
+        "--json",
+    ]);
     let a = amplitudes(&v["points"][1]);
     assert!((a[0] - a[3]).norm() < 1e-9 * a[1].norm() && (a[1] - a[2]).norm() < 1e-9 * a[1].norm());
 }

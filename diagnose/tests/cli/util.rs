@@ -12,16 +12,27 @@ pub struct Run {
 /// `diagnose args` must exit 2 with every needle on stderr, nothing on stdout, no panic.
 pub fn refused(args: &[&str], needles: &[&str]) {
     let r = run(args);
-    assert_eq!(r.code, 2, "diagnose {args:?} must exit 2; stdout: {} stderr: {}", r.stdout, r.stderr);
+    assert_eq!(
+        r.code, 2,
+        "diagnose {args:?} must exit 2; stdout: {} stderr: {}",
+        r.stdout, r.stderr
+    );
     assert!(!r.stderr.contains("panicked"), "no panic: {}", r.stderr);
     for n in needles {
-        assert!(r.stderr.contains(n), "diagnose {args:?}: stderr should name `{n}`: {}", r.stderr);
+        assert!(
+            r.stderr.contains(n),
+            "diagnose {args:?}: stderr should name `{n}`: {}",
+            r.stderr
+        );
     }
     assert!(r.stdout.is_empty(), "nothing on stdout: {}", r.stdout);
 }
 
 pub fn run(args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_diagnose")).args(args).output().expect("the diagnose binary runs");
+    let out = Command::new(env!("CARGO_BIN_EXE_diagnose"))
+        .args(args)
+        .output()
+        .expect("the diagnose binary runs");
     Run {
         code: out.status.code().unwrap_or(-1),
         stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -33,12 +44,14 @@ pub fn run(args: &[&str]) -> Run {
 pub fn json(args: &[&str]) -> serde_json::Value {
     let r = run(args);
     assert_eq!(r.code, 0, "diagnose {args:?} failed: {}", r.stderr);
-    serde_json::from_str(&r.stdout).unwrap_or_else(|e| panic!("diagnose {args:?}: not JSON ({e}): {}", r.stdout))
+    serde_json::from_str(&r.stdout)
+        .unwrap_or_else(|e| panic!("diagnose {args:?}: not JSON ({e}): {}", r.stdout))
 }
 
 /// A fresh path under cargo's per-test temporary directory.
 pub fn tmp(name: &str) -> PathBuf {
-    let p = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("diagnose-{}-{name}", std::process::id()));
+    let p = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("diagnose-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&p);
     let _ = std::fs::remove_file(&p);
     p

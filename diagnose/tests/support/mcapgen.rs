@@ -41,7 +41,11 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { zstd: true, chunk_size: None, crcs: true }
+        Options {
+            zstd: true,
+            chunk_size: None,
+            crcs: true,
+        }
     }
 }
 
@@ -62,7 +66,11 @@ pub fn write(chans: &[Chan], messages: &[(usize, u64, String)], o: Options) -> V
         let mut w = mcap::WriteOptions::new()
             .profile("")
             .library("diagnose tests")
-            .compression(if o.zstd { Some(mcap::Compression::Zstd) } else { None })
+            .compression(if o.zstd {
+                Some(mcap::Compression::Zstd)
+            } else {
+                None
+            })
             .compression_threads(0)
             .chunk_size(o.chunk_size)
             .calculate_chunk_crcs(o.crcs)
@@ -72,17 +80,39 @@ pub fn write(chans: &[Chan], messages: &[(usize, u64, String)], o: Options) -> V
             .unwrap();
         let mut ids = Vec::new();
         for c in chans {
-            let sid = w.add_schema(&format!("cosim.{}", c.topic.trim_start_matches('/')), &c.schema_encoding, schema(c).as_bytes()).unwrap();
+            let sid = w
+                .add_schema(
+                    &format!("cosim.{}", c.topic.trim_start_matches('/')),
+                    &c.schema_encoding,
+                    schema(c).as_bytes(),
+                )
+                .unwrap();
             let mut meta = BTreeMap::new();
             if let Some(cols) = &c.csv_columns {
-                meta.insert("csv_columns".to_string(), serde_json::json!(cols).to_string());
+                meta.insert(
+                    "csv_columns".to_string(),
+                    serde_json::json!(cols).to_string(),
+                );
             }
-            ids.push(w.add_channel(sid, &c.topic, &c.message_encoding, &meta).unwrap());
+            ids.push(
+                w.add_channel(sid, &c.topic, &c.message_encoding, &meta)
+                    .unwrap(),
+            );
         }
-        w.write_metadata(&Metadata { name: "cosim".into(), metadata: BTreeMap::from([("seed".to_string(), "1".to_string())]) }).unwrap();
+        w.write_metadata(&Metadata {
+            name: "cosim".into(),
+            metadata: BTreeMap::from([("seed".to_string(), "1".to_string())]),
+        })
+        .unwrap();
         for (seq, (c, ns, payload)) in messages.iter().enumerate() {
-            let header = MessageHeader { channel_id: ids[*c], sequence: seq as u32, log_time: *ns, publish_time: *ns };
-            w.write_to_known_channel(&header, payload.as_bytes()).unwrap();
+            let header = MessageHeader {
+                channel_id: ids[*c],
+                sequence: seq as u32,
+                log_time: *ns,
+                publish_time: *ns,
+            };
+            w.write_to_known_channel(&header, payload.as_bytes())
+                .unwrap();
         }
         w.finish().unwrap();
     }
@@ -111,7 +141,10 @@ pub struct Twin {
 }
 
 pub fn twin(n: usize, dt: f64, seed: u64, o: Options) -> Twin {
-    let chans = vec![Chan::json("/plant", &["d1_y", "d2_y"], &["d1_y", "d2_y"]), Chan::json("/controller", &["x_y1_1"], &["controller.x_y1_1"])];
+    let chans = vec![
+        Chan::json("/plant", &["d1_y", "d2_y"], &["d1_y", "d2_y"]),
+        Chan::json("/controller", &["x_y1_1"], &["controller.x_y1_1"]),
+    ];
     let mut x = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
     let mut u = || {
         x ^= x << 13;
@@ -136,5 +169,10 @@ pub fn twin(n: usize, dt: f64, seed: u64, o: Options) -> Twin {
         messages.push((1, ns, payload(*t, &chans[1].fields, &v[2..])));
     }
     let mcap = write(&chans, &messages, o);
-    Twin { csv, mcap, chans, rows }
+    Twin {
+        csv,
+        mcap,
+        chans,
+        rows,
+    }
 }

@@ -6,4 +6,6 @@ pub mod modal;
 pub mod response;
 
 pub use modal::{mode_shape, modes, Mode, Whirl};
-pub use response::{campbell, critical_speeds, frequency_response, unbalance_response, CampbellPoint, CriticalSpeed};
+pub use response::{
+    campbell, critical_speeds, frequency_response, unbalance_response, CampbellPoint, CriticalSpeed,
+};

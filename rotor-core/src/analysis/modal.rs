@@ -51,7 +51,8 @@ pub const NO_WHIRL_TURN_PER_E_FOLD: f64 = 0.1;
 /// Whether `lambda` has no meaningful whirl: real to rounding, or turning
 /// less than [`NO_WHIRL_TURN_PER_E_FOLD`] per e-folding time.
 fn is_non_oscillating(lambda: Complex<f64>) -> bool {
-    lambda.im.abs() < 1e-9 * lambda.norm().max(1.0) || lambda.im.abs() <= NO_WHIRL_TURN_PER_E_FOLD * lambda.re.abs()
+    lambda.im.abs() < 1e-9 * lambda.norm().max(1.0)
+        || lambda.im.abs() <= NO_WHIRL_TURN_PER_E_FOLD * lambda.re.abs()
 }
 
 fn to_complex(a: &DMatrix<f64>) -> DMatrix<Complex<f64>> {
@@ -70,7 +71,9 @@ fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<Compl
         m[(i, i)] += shift;
     }
     let lu = m.lu();
-    let mut v = DVector::from_fn(n, |i, _| Complex::new(1.0 + (i as f64 * 0.37).sin(), (i as f64 * 0.71).cos()));
+    let mut v = DVector::from_fn(n, |i, _| {
+        Complex::new(1.0 + (i as f64 * 0.37).sin(), (i as f64 * 0.71).cos())
+    });
     for _ in 0..3 {
         if let Some(x) = lu.solve(&v) {
             let nrm = x.norm();
@@ -121,7 +124,11 @@ pub fn modes(a: &DMatrix<f64>, n_mech: usize, n_dof: usize) -> Vec<Mode> {
             frequency_hz: wn / (2.0 * std::f64::consts::PI),
             damped_frequency_hz: lambda.im / (2.0 * std::f64::consts::PI),
             damping_ratio: zeta,
-            log_dec: if zeta.abs() < 1.0 { 2.0 * std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt() } else { f64::INFINITY },
+            log_dec: if zeta.abs() < 1.0 {
+                2.0 * std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()
+            } else {
+                f64::INFINITY
+            },
             whirl,
             rotor_participation,
             eigenvalue_re: lambda.re,
@@ -140,7 +147,13 @@ pub fn mode_shape(a: &DMatrix<f64>, lambda: Complex<f64>, n_dof: usize) -> DVect
     let (ab, d) = crate::linalg::balance::balance(a);
     let vb = eigenvector(&to_complex(&ab), lambda);
     let q = DVector::from_fn(n_dof, |i, _| vb[i] * d[i]);
-    let (imax, _) = q.iter().enumerate().fold((0, 0.0), |(bi, bv), (i, x)| if x.norm() > bv { (i, x.norm()) } else { (bi, bv) });
+    let (imax, _) = q.iter().enumerate().fold((0, 0.0), |(bi, bv), (i, x)| {
+        if x.norm() > bv {
+            (i, x.norm())
+        } else {
+            (bi, bv)
+        }
+    });
     let pivot = q[imax];
     if pivot.norm() == 0.0 {
         return q;
@@ -161,7 +174,9 @@ fn whirl_of(v: &DVector<Complex<f64>>, n_dof: usize) -> Whirl {
             bwd += h;
         }
     }
-    let scale: f64 = (0..n_dof / 4).map(|i| v[4 * i].norm() * v[4 * i + 1].norm()).sum();
+    let scale: f64 = (0..n_dof / 4)
+        .map(|i| v[4 * i].norm() * v[4 * i + 1].norm())
+        .sum();
     if scale == 0.0 || (fwd + bwd) < 0.5 * scale {
         Whirl::Mixed
     } else if bwd < 0.05 * fwd {

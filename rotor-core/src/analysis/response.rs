@@ -9,14 +9,23 @@ use nalgebra::{Complex, DMatrix};
 ///
 /// The oscillator `(cos Ωt, sin Ωt) = Re([1, -i] e^{iΩt})` drives the force
 /// map of [`unbalance_force_map`]; the response solves `(iΩ - A) X = B_f U [1, -i]^T`.
-pub fn unbalance_response(a: &DMatrix<f64>, b_force: &DMatrix<f64>, c: &DMatrix<f64>, unbalance: &[Unbalance; 4], speed_rad_s: f64) -> Vec<Complex<f64>> {
+pub fn unbalance_response(
+    a: &DMatrix<f64>,
+    b_force: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    unbalance: &[Unbalance; 4],
+    speed_rad_s: f64,
+) -> Vec<Complex<f64>> {
     let n = a.nrows();
     let u = unbalance_force_map(unbalance, speed_rad_s);
     let f = b_force * u; // n x 2
     let rhs = DMatrix::from_fn(n, 1, |i, _| Complex::new(f[(i, 0)], -f[(i, 1)]));
     let mut m = DMatrix::<Complex<f64>>::identity(n, n) * Complex::new(0.0, speed_rad_s);
     m -= a.map(|v| Complex::new(v, 0.0));
-    let x = m.lu().solve(&rhs).unwrap_or_else(|| DMatrix::from_element(n, 1, Complex::new(f64::NAN, f64::NAN)));
+    let x = m
+        .lu()
+        .solve(&rhs)
+        .unwrap_or_else(|| DMatrix::from_element(n, 1, Complex::new(f64::NAN, f64::NAN)));
     let y = c.map(|v| Complex::new(v, 0.0)) * x;
     y.column(0).iter().copied().collect()
 }
@@ -40,10 +49,21 @@ pub struct CriticalSpeed {
 
 /// Computes the modes at each speed; `system(speed)` returns the state
 /// matrix with `n_mech` mechanical states and `n_dof` displacement DOFs.
-pub fn campbell(speeds: &[f64], n_mech: usize, n_dof: usize, system: impl Fn(f64) -> DMatrix<f64>) -> Vec<CampbellPoint> {
+pub fn campbell(
+    speeds: &[f64],
+    n_mech: usize,
+    n_dof: usize,
+    system: impl Fn(f64) -> DMatrix<f64>,
+) -> Vec<CampbellPoint> {
     speeds
         .iter()
-        .map(|&s| CampbellPoint { speed_rad_s: s, modes: modes(&system(s), n_mech, n_dof).into_iter().filter(|m| m.rotor_participation > 0.5).collect() })
+        .map(|&s| CampbellPoint {
+            speed_rad_s: s,
+            modes: modes(&system(s), n_mech, n_dof)
+                .into_iter()
+                .filter(|m| m.rotor_participation > 0.5)
+                .collect(),
+        })
         .collect()
 }
 
@@ -85,7 +105,12 @@ pub fn critical_speeds(points: &[CampbellPoint]) -> Vec<CriticalSpeed> {
 /// `(i w - H)` with partial pivoting between neighbouring rows, instead of an
 /// `O(n^3)` dense LU. Margins on thousands of frequencies stay fast.
 /// A frequency that is an eigenvalue gives NaN entries.
-pub fn frequency_response(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>, w: &[f64]) -> Vec<DMatrix<Complex<f64>>> {
+pub fn frequency_response(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    w: &[f64],
+) -> Vec<DMatrix<Complex<f64>>> {
     let n = a.nrows();
     let (ab, d) = crate::linalg::balance::balance(a);
     let bb = DMatrix::from_fn(n, b.ncols(), |i, j| b[(i, j)] / d[i]);
@@ -105,7 +130,9 @@ pub fn frequency_response(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>, 
             minus_h[i * n + j] = Complex::new(-h[(i, j)], 0.0);
         }
     }
-    let rhs0: Vec<Complex<f64>> = (0..n * m).map(|k| Complex::new(qb[(k / m, k % m)], 0.0)).collect();
+    let rhs0: Vec<Complex<f64>> = (0..n * m)
+        .map(|k| Complex::new(qb[(k / m, k % m)], 0.0))
+        .collect();
     w.iter()
         .map(|&wk| {
             // (i w - H) X = Q^T B.
@@ -147,7 +174,11 @@ pub fn frequency_response(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>, 
                     for l in i + 1..n {
                         acc -= mat[i * n + l] * rhs[l * m + j];
                     }
-                    rhs[i * m + j] = if piv.norm() == 0.0 { Complex::new(f64::NAN, f64::NAN) } else { acc / piv };
+                    rhs[i * m + j] = if piv.norm() == 0.0 {
+                        Complex::new(f64::NAN, f64::NAN)
+                    } else {
+                        acc / piv
+                    };
                 }
             }
             let x = DMatrix::from_fn(n, m, |i, j| rhs[i * m + j]);

@@ -63,8 +63,20 @@ pub fn cholesky_lower(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
                 let w = NB.min(n - jb);
                 let off = jb - ke;
                 // rows jb..n of L21, and rows jb..jb+w of it transposed
-                let lhs = StridedView::from_slice_with_strides_generic(&panel[off..], Dyn(n - jb), Dyn(kb), Dyn(1), Dyn(m));
-                let rhs = StridedView::from_slice_with_strides_generic(&panel[off..], Dyn(kb), Dyn(w), Dyn(m), Dyn(1));
+                let lhs = StridedView::from_slice_with_strides_generic(
+                    &panel[off..],
+                    Dyn(n - jb),
+                    Dyn(kb),
+                    Dyn(1),
+                    Dyn(m),
+                );
+                let rhs = StridedView::from_slice_with_strides_generic(
+                    &panel[off..],
+                    Dyn(kb),
+                    Dyn(w),
+                    Dyn(m),
+                    Dyn(1),
+                );
                 let mut c = l.view_mut((jb, jb), (n - jb, w));
                 gemm(&mut c, -1.0, &lhs, &rhs, 1.0);
                 jb += w;
@@ -97,14 +109,30 @@ mod tests {
         };
         let g = DMatrix::from_fn(n, n, |_, _| next());
         // well away from singular, but with a spread of scales
-        &g * g.transpose() + DMatrix::from_fn(n, n, |i, j| if i == j { 1e-2 * (1 + i % 7) as f64 } else { 0.0 })
+        &g * g.transpose()
+            + DMatrix::from_fn(n, n, |i, j| {
+                if i == j {
+                    1e-2 * (1 + i % 7) as f64
+                } else {
+                    0.0
+                }
+            })
     }
 
     /// Against nalgebra's unblocked factorisation, for sizes around the
     /// panel width and a few panels, and `L L^T` against `A`.
     #[test]
     fn equals_the_unblocked_factor_and_reproduces_the_matrix() {
-        for (n, seed) in [(1, 1), (2, 2), (5, 3), (63, 4), (64, 5), (65, 6), (130, 7), (300, 8)] {
+        for (n, seed) in [
+            (1, 1),
+            (2, 2),
+            (5, 3),
+            (63, 4),
+            (64, 5),
+            (65, 6),
+            (130, 7),
+            (300, 8),
+        ] {
             let a = spd(n, seed);
             let l = cholesky_lower(&a).expect("positive definite");
             let want = a.clone().cholesky().expect("nalgebra").l();
@@ -113,7 +141,10 @@ mod tests {
             assert!(err < 1e-11, "n = {n}: factor differs by {err:e}");
             let rec = (&l * l.transpose() - &a).abs().max() / a.abs().max();
             assert!(rec < 1e-13, "n = {n}: L L^T - A = {rec:e}");
-            assert!((0..n).all(|j| (0..j).all(|i| l[(i, j)] == 0.0)), "n = {n}: upper triangle not zero");
+            assert!(
+                (0..n).all(|j| (0..j).all(|i| l[(i, j)] == 0.0)),
+                "n = {n}: upper triangle not zero"
+            );
         }
     }
 

@@ -10,8 +10,8 @@
 use nalgebra::DMatrix;
 
 use super::balance::balance;
-use super::product::{mul, mul_nt};
 use super::expm::expm;
+use super::product::{mul, mul_nt};
 
 /// `E{x(t) x(t + tau)^T} = P e^{A^T tau}` for `tau >= 0`.
 pub fn lagged_covariance(p: &DMatrix<f64>, a: &DMatrix<f64>, tau: f64) -> DMatrix<f64> {

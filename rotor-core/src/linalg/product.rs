@@ -55,7 +55,8 @@ pub(crate) fn gemm<SC, SA, SB>(
         return;
     }
     let st = |s: (usize, usize)| (s.0 as isize, s.1 as isize);
-    let ((c_rs, c_cs), (a_rs, a_cs), (b_rs, b_cs)) = (st(c.strides()), st(a.strides()), st(b.strides()));
+    let ((c_rs, c_cs), (a_rs, a_cs), (b_rs, b_cs)) =
+        (st(c.strides()), st(a.strides()), st(b.strides()));
     // SAFETY: the three pointers come from live nalgebra storages whose
     // shapes and strides were just read, so every element the kernel visits,
     // (i * rs + j * cs) for i < rows and j < cols, lies inside its storage.
@@ -125,7 +126,9 @@ mod tests {
     }
 
     fn filled(r: usize, c: usize, seed: usize) -> DMatrix<f64> {
-        DMatrix::from_fn(r, c, |i, j| ((i * 31 + j * 17 + seed * 7) % 23) as f64 / 23.0 - 0.45)
+        DMatrix::from_fn(r, c, |i, j| {
+            ((i * 31 + j * 17 + seed * 7) % 23) as f64 / 23.0 - 0.45
+        })
     }
 
     /// Every small shape (the kernels' edge cases) and the blocked sizes,
@@ -142,9 +145,15 @@ mod tests {
                     let tol = 1e-13 * (k.max(1) as f64);
                     assert!((mul(&a, &b) - &want).abs().max() <= tol, "mul {m}x{k}x{n}");
                     let at = a.transpose();
-                    assert!((mul_tn(&at, &b) - &want).abs().max() <= tol, "mul_tn {m}x{k}x{n}");
+                    assert!(
+                        (mul_tn(&at, &b) - &want).abs().max() <= tol,
+                        "mul_tn {m}x{k}x{n}"
+                    );
                     let bt = b.transpose();
-                    assert!((mul_nt(&a, &bt) - &want).abs().max() <= tol, "mul_nt {m}x{k}x{n}");
+                    assert!(
+                        (mul_nt(&a, &bt) - &want).abs().max() <= tol,
+                        "mul_nt {m}x{k}x{n}"
+                    );
                     // alpha, beta and a destination that is a strided view
                     // into a larger buffer whose other entries must not move
                     let mut big = filled(m + 3, 2 * n + 1, 3);
@@ -162,9 +171,16 @@ mod tests {
                             let inside = (1..=m).contains(&i) && j % 2 == 0 && j / 2 < n;
                             if inside {
                                 let w = -2.0 * want[(i - 1, j / 2)] + 0.5 * old[(i - 1, j / 2)];
-                                assert!((big[(i, j)] - w).abs() <= 2.0 * tol, "view {m}x{k}x{n} at ({i},{j})");
+                                assert!(
+                                    (big[(i, j)] - w).abs() <= 2.0 * tol,
+                                    "view {m}x{k}x{n} at ({i},{j})"
+                                );
                             } else {
-                                assert_eq!(big[(i, j)], before[(i, j)], "outside {m}x{k}x{n} at ({i},{j})");
+                                assert_eq!(
+                                    big[(i, j)],
+                                    before[(i, j)],
+                                    "outside {m}x{k}x{n} at ({i},{j})"
+                                );
                             }
                         }
                     }

@@ -12,8 +12,8 @@
 use nalgebra::DMatrix;
 
 use super::dense::{norm1, symmetrize};
-use super::product::mul_tn;
 use super::expm::expm;
+use super::product::mul_tn;
 
 /// `(Phi, Qd)` with `Phi = e^{A h}` and
 /// `Qd = int_0^h e^{A s} Q e^{A^T s} ds` (covariance of the discrete noise

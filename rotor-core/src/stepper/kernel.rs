@@ -39,13 +39,23 @@ const PAGE: usize = 4096;
 impl PageBuf {
     /// `len` zeros starting `offset` bytes into a fresh page.
     pub(crate) fn zeros(len: usize, offset: usize) -> PageBuf {
-        assert!(offset.is_multiple_of(64), "PageBuf: offset must keep cache-line alignment");
+        assert!(
+            offset.is_multiple_of(64),
+            "PageBuf: offset must keep cache-line alignment"
+        );
         let bytes = (offset + 8 * len).max(8);
         let layout = std::alloc::Layout::from_size_align(bytes, PAGE).expect("PageBuf: layout");
         // SAFETY: `layout` has a non-zero size.
         let raw = unsafe { std::alloc::alloc_zeroed(layout) };
-        let Some(base) = std::ptr::NonNull::new(raw) else { std::alloc::handle_alloc_error(layout) };
-        PageBuf { base, layout, offset, len }
+        let Some(base) = std::ptr::NonNull::new(raw) else {
+            std::alloc::handle_alloc_error(layout)
+        };
+        PageBuf {
+            base,
+            layout,
+            offset,
+            len,
+        }
     }
 
     pub(crate) fn from_slice(v: &[f64], offset: usize) -> PageBuf {
@@ -101,14 +111,21 @@ impl std::ops::Deref for PageBuf {
     fn deref(&self) -> &[f64] {
         // SAFETY: `offset + 8 len` bytes were allocated (zeroed, so
         // initialised); `offset` is a multiple of 64, so f64-aligned.
-        unsafe { std::slice::from_raw_parts(self.base.as_ptr().add(self.offset).cast::<f64>(), self.len) }
+        unsafe {
+            std::slice::from_raw_parts(self.base.as_ptr().add(self.offset).cast::<f64>(), self.len)
+        }
     }
 }
 
 impl std::ops::DerefMut for PageBuf {
     fn deref_mut(&mut self) -> &mut [f64] {
         // SAFETY: as in `deref`, borrowed mutably through `self`.
-        unsafe { std::slice::from_raw_parts_mut(self.base.as_ptr().add(self.offset).cast::<f64>(), self.len) }
+        unsafe {
+            std::slice::from_raw_parts_mut(
+                self.base.as_ptr().add(self.offset).cast::<f64>(),
+                self.len,
+            )
+        }
     }
 }
 
@@ -159,15 +176,33 @@ impl<const BLOCK: usize> BlockedMatrix<BLOCK> {
             .step_by(BLOCK)
             .map(|row0| {
                 let len = BLOCK.min(nrows - row0);
-                let cols: Vec<usize> = (0..ncols).filter(|&j| (row0..row0 + len).any(|i| m[(i, j)] != 0.0)).collect();
+                let cols: Vec<usize> = (0..ncols)
+                    .filter(|&j| (row0..row0 + len).any(|i| m[(i, j)] != 0.0))
+                    .collect();
                 let start = flat.len();
                 for &j in &cols {
-                    flat.extend((0..Self::STRIDE).map(|i| if i < len { m[(row0 + i, j)] } else { 0.0 }));
+                    flat.extend((0..Self::STRIDE).map(|i| {
+                        if i < len {
+                            m[(row0 + i, j)]
+                        } else {
+                            0.0
+                        }
+                    }));
                 }
-                RowBlock { row0, len, cols, start }
+                RowBlock {
+                    row0,
+                    len,
+                    cols,
+                    start,
+                }
             })
             .collect();
-        BlockedMatrix { nrows, ncols, blocks, data: PageBuf::from_slice(&flat, 0) }
+        BlockedMatrix {
+            nrows,
+            ncols,
+            blocks,
+            data: PageBuf::from_slice(&flat, 0),
+        }
     }
 
     pub(crate) fn ncols(&self) -> usize {
@@ -176,7 +211,10 @@ impl<const BLOCK: usize> BlockedMatrix<BLOCK> {
 
     /// `y = M z`.
     pub(crate) fn mul(&self, z: &[f64], y: &mut [f64]) {
-        assert!(z.len() == self.ncols && y.len() == self.nrows, "BlockedMatrix::mul: shapes");
+        assert!(
+            z.len() == self.ncols && y.len() == self.nrows,
+            "BlockedMatrix::mul: shapes"
+        );
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx") {
@@ -222,7 +260,9 @@ mod tests {
 
     /// The textbook sum, in the same order.
     fn reference(m: &DMatrix<f64>, z: &[f64]) -> Vec<f64> {
-        (0..m.nrows()).map(|i| (0..m.ncols()).fold(0.0, |acc, j| acc + m[(i, j)] * z[j])).collect()
+        (0..m.nrows())
+            .map(|i| (0..m.ncols()).fold(0.0, |acc, j| acc + m[(i, j)] * z[j]))
+            .collect()
     }
 
     fn pseudo_random(n: usize, seed: u64) -> Vec<f64> {
@@ -239,10 +279,24 @@ mod tests {
 
     #[test]
     fn equals_the_ordered_scalar_sum_bit_for_bit() {
-        for (rows, cols) in [(48, 82), (24, 28), (4, 48), (16, 48), (1, 1), (9, 3), (0, 5)] {
+        for (rows, cols) in [
+            (48, 82),
+            (24, 28),
+            (4, 48),
+            (16, 48),
+            (1, 1),
+            (9, 3),
+            (0, 5),
+        ] {
             let v = pseudo_random(rows * cols, (rows * 131 + cols) as u64 + 1);
             // Zero out a block-diagonal-ish pattern to exercise the column skipping.
-            let m = DMatrix::from_fn(rows, cols, |i, j| if (i / 6 + j / 7) % 3 == 1 { 0.0 } else { v[i + rows * j] * 10f64.powi((j % 9) as i32 - 4) });
+            let m = DMatrix::from_fn(rows, cols, |i, j| {
+                if (i / 6 + j / 7) % 3 == 1 {
+                    0.0
+                } else {
+                    v[i + rows * j] * 10f64.powi((j % 9) as i32 - 4)
+                }
+            });
             let z = pseudo_random(cols, 7);
             let want = reference(&m, &z);
             let k = BlockedMatrix::<8>::new(&m);
@@ -259,10 +313,26 @@ mod tests {
             k.mul_portable(&z, &mut y_portable);
             for i in 0..rows {
                 assert_eq!(y[i].to_bits(), want[i].to_bits(), "{rows}x{cols} row {i}");
-                assert_eq!(y_portable[i].to_bits(), want[i].to_bits(), "{rows}x{cols} row {i} (portable)");
-                assert_eq!(y24[i].to_bits(), want[i].to_bits(), "{rows}x{cols} row {i} (24-row blocks)");
-                assert_eq!(y6[i].to_bits(), want[i].to_bits(), "{rows}x{cols} row {i} (6-row blocks)");
-                assert_eq!(y1[i].to_bits(), want[i].to_bits(), "{rows}x{cols} row {i} (rows)");
+                assert_eq!(
+                    y_portable[i].to_bits(),
+                    want[i].to_bits(),
+                    "{rows}x{cols} row {i} (portable)"
+                );
+                assert_eq!(
+                    y24[i].to_bits(),
+                    want[i].to_bits(),
+                    "{rows}x{cols} row {i} (24-row blocks)"
+                );
+                assert_eq!(
+                    y6[i].to_bits(),
+                    want[i].to_bits(),
+                    "{rows}x{cols} row {i} (6-row blocks)"
+                );
+                assert_eq!(
+                    y1[i].to_bits(),
+                    want[i].to_bits(),
+                    "{rows}x{cols} row {i} (rows)"
+                );
             }
         }
     }
@@ -280,7 +350,11 @@ mod tests {
         }
         let k = BlockedMatrix::<8>::new(&m);
         assert_eq!(work(&k), 3 * 14, "rows 0-7 see axes 0 and 1, and so on");
-        assert_eq!(work(&BlockedMatrix::<6>::new(&m)), 4 * 7, "one block per axis");
+        assert_eq!(
+            work(&BlockedMatrix::<6>::new(&m)),
+            4 * 7,
+            "one block per axis"
+        );
     }
 
     fn work<const B: usize>(k: &BlockedMatrix<B>) -> usize {
@@ -295,7 +369,12 @@ mod tests {
         let ctrl = sys.controller();
         for h in [1e-5, 1e-4, 1e-3] {
             let s = crate::discrete::ControllerStep::new(&ctrl, h).unwrap();
-            let fused = DMatrix::from_columns(&s.phi.column_iter().chain(s.gamma.column_iter()).collect::<Vec<_>>());
+            let fused = DMatrix::from_columns(
+                &s.phi
+                    .column_iter()
+                    .chain(s.gamma.column_iter())
+                    .collect::<Vec<_>>(),
+            );
             assert_eq!(work(&AxisStepMatrix::new(&fused)), 4 * 7, "h = {h}");
         }
         assert!(work(&AxisOutputMatrix::new(&ctrl.c)) <= 4 * 6);
