@@ -1,6 +1,9 @@
-//! FMI 2.0 Co-Simulation: the generic implementations behind the C symbols
-//! that [`crate::export_fmi2!`] defines. Every function checks its pointers,
-//! contains panics and reports through the host's logger.
+//! FMI 2.0 Co-Simulation: the C symbols that [`crate::export_fmi2!`]
+//! defines, each a thin layer over a body shared with FMI 3
+//! (modules `common`, `instance`): convert the C arguments, call
+//! the body, convert the status. Only what FMI 2 alone has is written here
+//! (`fmi2SetupExperiment`, `fmi2CancelStep`, the status getters, `fmuType`,
+//! the Integer type).
 //!
 //! # Safety
 //! All functions are `unsafe`: they take raw pointers from the importer and
@@ -11,69 +14,57 @@
 
 #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
 
-use std::ffi::{c_char, CStr};
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ffi::c_char;
 
-use crate::instance::{panic_message, FmiVersion, Instance, Phase, Snapshot};
-use crate::log::{Logger, Sink, Status};
+use crate::common::{
+    self, cstr, not_provided, null_arg, slice, slice_mut, step_status, Api, CBoolean, Instantiate,
+    StepStatus, ValueType, CS_ONLY,
+};
+use crate::instance::{FmiVersion, Instance, Phase};
+use crate::log::{Category, Sink, Status};
 use crate::model::FmuModel;
 use crate::sys::fmi2::*;
-use crate::token::instantiation_token;
 use crate::variable::{Value, VarType};
 
-const ERROR: fmi2Status = fmi2Status_fmi2Error;
+const API: Api = Api {
+    version: FmiVersion::Fmi2,
+    vrs: "vr",
+    values: "value",
+    float64: "Real",
+    state: "FMUstate",
+};
 
-pub(crate) unsafe fn cstr<'a>(p: *const c_char) -> Option<&'a str> {
-    if p.is_null() {
-        None
-    } else {
-        CStr::from_ptr(p).to_str().ok()
-    }
-}
-
-pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() {
-        None
-    } else {
-        Some(std::slice::from_raw_parts(p, n))
-    }
-}
-
-pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() {
-        None
-    } else {
-        Some(std::slice::from_raw_parts_mut(p, n))
-    }
-}
-
-/// Runs `body` on the instance behind `c`; refuses null or foreign pointers.
+/// Runs `body` on the instance behind `c` ([`common::with`]).
+#[inline]
 unsafe fn with<M: FmuModel>(
     c: fmi2Component,
     func: &str,
     body: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> fmi2Status {
-    match Instance::<M>::from_ptr(c, FmiVersion::Fmi2) {
-        Some(inst) => inst.guard(func, body).fmi2(),
-        None => ERROR,
-    }
+    common::with(c, &API, func, body).fmi2()
 }
 
-fn null_arg<M: FmuModel>(inst: &Instance<M>, func: &str, what: &str) -> Status {
-    inst.log_error(&format!("{func}: `{what}` is a null pointer"));
-    Status::Error
-}
+/// `fmi2Integer`: the Int32 and the UInt64 variables (a UInt64 that fits;
+/// set to a value >= 0).
+const INTEGER: ValueType<fmi2Integer> = ValueType {
+    name: "Integer",
+    accepted: &[VarType::Int32, VarType::UInt64],
+    get: |v| match v {
+        Value::I32(x) => Ok(x),
+        Value::U64(x) => {
+            i32::try_from(x).map_err(|_| format!("value {x} does not fit an fmi2Integer"))
+        }
+        other => Err(common::model_returned(other)),
+    },
+    set: |v, x| match v.ty {
+        VarType::UInt64 => u64::try_from(x)
+            .map(Value::U64)
+            .map_err(|_| format!("`{}` = {x}: must be >= 0", v.name)),
+        _ => Ok(Value::I32(x)),
+    },
+};
 
-fn unsupported<M: FmuModel>(inst: &Instance<M>, func: &str, why: &str) -> Status {
-    inst.log_error(&format!("{func}: not supported ({why})"));
-    Status::Error
-}
-
-const MODEL_EXCHANGE: &str = "this FMU implements Co-Simulation only";
+const BOOLEAN: ValueType<fmi2Boolean> = common::boolean();
 
 // ---------------------------------------------------------------- common
 
@@ -93,23 +84,7 @@ pub unsafe extern "C" fn set_debug_logging<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2SetDebugLogging";
     with::<M>(c, F, |inst| {
-        let Some(cats) = slice(categories, n) else {
-            return null_arg(inst, F, "categories");
-        };
-        let mut names = Vec::with_capacity(n);
-        for p in cats {
-            match cstr(*p) {
-                Some(s) => names.push(s.to_string()),
-                None => return null_arg(inst, F, "categories[i]"),
-            }
-        }
-        match inst.logger.set_debug_logging(logging_on != 0, &names) {
-            Ok(()) => Status::Ok,
-            Err(unknown) => {
-                inst.log_error(&format!("{F}: unknown log categories {unknown:?}"));
-                Status::Error
-            }
-        }
+        common::set_debug_logging(inst, F, logging_on.to_bool(), slice(categories, n))
     })
 }
 
@@ -122,63 +97,29 @@ pub unsafe extern "C" fn instantiate<M: FmuModel>(
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
-    const F: &str = "fmi2Instantiate";
+    // Without the callbacks there is nobody to tell why.
     let Some(functions) = functions.as_ref() else {
         return std::ptr::null_mut();
     };
-    let sink = || Sink::Fmi2 {
+    let args = Instantiate {
+        func: "fmi2Instantiate",
+        version: FmiVersion::Fmi2,
+        name: cstr(instance_name),
+        refused_type: (fmu_type != fmi2Type_fmi2CoSimulation)
+            .then_some("fmuType must be fmi2CoSimulation"),
+        token_name: "GUID",
+        token: guid,
+        logging_on: logging_on.to_bool(),
+        ignored: &[],
+    };
+    common::instantiate::<M>(args, || Sink::Fmi2 {
         logger: functions.logger,
         env: functions.componentEnvironment,
-    };
-    let name = cstr(instance_name).unwrap_or("");
-    let early = Logger::new(sink(), if name.is_empty() { "?" } else { name }, false);
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        if name.is_empty() {
-            return Err(format!("{F}: instanceName must be a non-empty string"));
-        }
-        if fmu_type != fmi2Type_fmi2CoSimulation {
-            return Err(format!(
-                "{F}: fmuType must be fmi2CoSimulation ({MODEL_EXCHANGE})"
-            ));
-        }
-        let token = instantiation_token::<M>();
-        match cstr(guid) {
-            Some(g) if g == token => {}
-            g => {
-                return Err(format!(
-                    "{F}: GUID {g:?} does not match this binary's {token:?}"
-                ))
-            }
-        }
-        let logger = Logger::new(sink(), name, logging_on != 0);
-        Instance::<M>::new(FmiVersion::Fmi2, logger).map_err(|e| format!("{F}: {e}"))
-    }));
-    match result {
-        Ok(Ok(inst)) => {
-            inst.logger()
-                .event(&format!("{F}: {} instantiated", M::MODEL_NAME));
-            Box::into_raw(inst) as fmi2Component
-        }
-        Ok(Err(msg)) => {
-            early.error(&msg);
-            std::ptr::null_mut()
-        }
-        Err(e) => {
-            early.error(&format!(
-                "{F}: internal error (panic): {}",
-                panic_message(&*e)
-            ));
-            std::ptr::null_mut()
-        }
-    }
+    })
 }
 
 pub unsafe extern "C" fn free_instance<M: FmuModel>(c: fmi2Component) {
-    if let Some(inst) = Instance::<M>::from_ptr(c, FmiVersion::Fmi2) {
-        inst.invalidate();
-        let b = Box::from_raw(inst as *mut Instance<M>);
-        let _ = catch_unwind(AssertUnwindSafe(move || drop(b)));
-    }
+    common::free_instance::<M>(c, &API)
 }
 
 pub unsafe extern "C" fn setup_experiment<M: FmuModel>(
@@ -211,7 +152,7 @@ pub unsafe extern "C" fn setup_experiment<M: FmuModel>(
 pub unsafe extern "C" fn enter_initialization_mode<M: FmuModel>(c: fmi2Component) -> fmi2Status {
     const F: &str = "fmi2EnterInitializationMode";
     with::<M>(c, F, |inst| {
-        let t = inst.time;
+        let t = inst.time; // from fmi2SetupExperiment
         inst.enter_initialization(F, t)
     })
 }
@@ -243,13 +184,7 @@ pub unsafe extern "C" fn get_real<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2GetReal";
     with::<M>(c, F, |inst| {
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "vr");
-        };
-        let Some(out) = slice_mut(value, nvr) else {
-            return null_arg(inst, F, "value");
-        };
-        inst.get_f64_values(F, vrs, out, "Real")
+        common::get_float64(inst, &API, F, slice(vr, nvr), slice_mut(value, nvr))
     })
 }
 
@@ -261,25 +196,13 @@ pub unsafe extern "C" fn get_integer<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2GetInteger";
     with::<M>(c, F, |inst| {
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "vr");
-        };
-        let Some(out) = slice_mut(value, nvr) else {
-            return null_arg(inst, F, "value");
-        };
-        inst.get_values(
+        common::get(
+            inst,
+            &API,
             F,
-            vrs,
-            out,
-            &[VarType::Int32, VarType::UInt64],
-            "Integer",
-            |_, v| match v {
-                Value::I32(x) => Ok(x),
-                Value::U64(x) => {
-                    i32::try_from(x).map_err(|_| format!("value {x} does not fit an fmi2Integer"))
-                }
-                other => Err(format!("model returned {other:?}")),
-            },
+            slice(vr, nvr),
+            slice_mut(value, nvr),
+            &INTEGER,
         )
     })
 }
@@ -292,22 +215,13 @@ pub unsafe extern "C" fn get_boolean<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2GetBoolean";
     with::<M>(c, F, |inst| {
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "vr");
-        };
-        let Some(out) = slice_mut(value, nvr) else {
-            return null_arg(inst, F, "value");
-        };
-        inst.get_values(
+        common::get(
+            inst,
+            &API,
             F,
-            vrs,
-            out,
-            &[VarType::Boolean],
-            "Boolean",
-            |_, v| match v {
-                Value::Bool(x) => Ok(x as fmi2Boolean),
-                other => Err(format!("model returned {other:?}")),
-            },
+            slice(vr, nvr),
+            slice_mut(value, nvr),
+            &BOOLEAN,
         )
     })
 }
@@ -320,15 +234,14 @@ pub unsafe extern "C" fn get_string<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2GetString";
     with::<M>(c, F, |inst| {
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "vr");
-        };
-        let Some(out) = slice_mut(value, nvr) else {
-            return null_arg(inst, F, "value");
-        };
-        inst.get_values(F, vrs, out, &[], "String", |_, _| {
-            Err("no String variables".into())
-        })
+        common::get_absent(
+            inst,
+            &API,
+            F,
+            slice(vr, nvr),
+            slice_mut(value, nvr),
+            "String",
+        )
     })
 }
 
@@ -340,13 +253,7 @@ pub unsafe extern "C" fn set_real<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2SetReal";
     with::<M>(c, F, |inst| {
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "vr");
-        };
-        let Some(vals) = slice(value, nvr) else {
-            return null_arg(inst, F, "value");
-        };
-        inst.set_f64_values(F, vrs, vals, "Real")
+        common::set_float64(inst, &API, F, slice(vr, nvr), slice(value, nvr))
     })
 }
 
@@ -358,25 +265,7 @@ pub unsafe extern "C" fn set_integer<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2SetInteger";
     with::<M>(c, F, |inst| {
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "vr");
-        };
-        let Some(vals) = slice(value, nvr) else {
-            return null_arg(inst, F, "value");
-        };
-        inst.set_values(
-            F,
-            vrs,
-            vals,
-            &[VarType::Int32, VarType::UInt64],
-            "Integer",
-            |v, x| match v.ty {
-                VarType::UInt64 => u64::try_from(x)
-                    .map(Value::U64)
-                    .map_err(|_| format!("`{}` = {x}: must be >= 0", v.name)),
-                _ => Ok(Value::I32(x)),
-            },
-        )
+        common::set(inst, &API, F, slice(vr, nvr), slice(value, nvr), &INTEGER)
     })
 }
 
@@ -388,15 +277,7 @@ pub unsafe extern "C" fn set_boolean<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2SetBoolean";
     with::<M>(c, F, |inst| {
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "vr");
-        };
-        let Some(vals) = slice(value, nvr) else {
-            return null_arg(inst, F, "value");
-        };
-        inst.set_values(F, vrs, vals, &[VarType::Boolean], "Boolean", |_, x| {
-            Ok(Value::Bool(x != 0))
-        })
+        common::set(inst, &API, F, slice(vr, nvr), slice(value, nvr), &BOOLEAN)
     })
 }
 
@@ -408,15 +289,7 @@ pub unsafe extern "C" fn set_string<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2SetString";
     with::<M>(c, F, |inst| {
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "vr");
-        };
-        let Some(vals) = slice(value, nvr) else {
-            return null_arg(inst, F, "value");
-        };
-        inst.set_values(F, vrs, vals, &[], "String", |_, _| {
-            Err("no String variables".into())
-        })
+        common::set_absent(inst, &API, F, slice(vr, nvr), slice(value, nvr), "String")
     })
 }
 
@@ -428,28 +301,7 @@ pub unsafe extern "C" fn get_fmu_state<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2GetFMUstate";
     with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &Instance::<M>::STATE_PHASES) {
-            return s;
-        }
-        let Some(slot) = state.as_mut() else {
-            return null_arg(inst, F, "FMUstate");
-        };
-        if slot.is_null() {
-            *slot = Box::into_raw(inst.save_state(None).unwrap()) as fmi2FMUstate;
-        } else {
-            match Snapshot::from_ptr(*slot) {
-                Some(s) => {
-                    inst.save_state(Some(s));
-                }
-                None => {
-                    inst.log_error(&format!(
-                        "{F}: *FMUstate is neither NULL nor an FMU state of this FMU"
-                    ));
-                    return Status::Error;
-                }
-            }
-        }
-        Status::Ok
+        common::get_state(inst, &API, F, state.as_mut())
     })
 }
 
@@ -458,18 +310,7 @@ pub unsafe extern "C" fn set_fmu_state<M: FmuModel>(
     state: fmi2FMUstate,
 ) -> fmi2Status {
     const F: &str = "fmi2SetFMUstate";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &Instance::<M>::STATE_PHASES) {
-            return s;
-        }
-        match Snapshot::from_ptr(state) {
-            Some(s) => inst.restore_state(F, s),
-            None => {
-                inst.log_error(&format!("{F}: FMUstate is not an FMU state of this FMU"));
-                Status::Error
-            }
-        }
-    })
+    with::<M>(c, F, |inst| common::set_state(inst, &API, F, state))
 }
 
 pub unsafe extern "C" fn free_fmu_state<M: FmuModel>(
@@ -478,24 +319,7 @@ pub unsafe extern "C" fn free_fmu_state<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2FreeFMUstate";
     with::<M>(c, F, |inst| {
-        let Some(slot) = state.as_mut() else {
-            return null_arg(inst, F, "FMUstate");
-        };
-        if slot.is_null() {
-            return Status::Ok;
-        }
-        match Snapshot::from_ptr(*slot) {
-            Some(s) => {
-                s.invalidate();
-                drop(Box::from_raw(s as *mut Snapshot));
-                *slot = std::ptr::null_mut();
-                Status::Ok
-            }
-            None => {
-                inst.log_error(&format!("{F}: *FMUstate is not an FMU state of this FMU"));
-                Status::Error
-            }
-        }
+        common::free_state(inst, &API, F, state.as_mut())
     })
 }
 
@@ -506,18 +330,7 @@ pub unsafe extern "C" fn serialized_fmu_state_size<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2SerializedFMUstateSize";
     with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &Instance::<M>::STATE_PHASES) {
-            return s;
-        }
-        let Some(size) = size.as_mut() else {
-            return null_arg(inst, F, "size");
-        };
-        let Some(s) = Snapshot::from_ptr(state) else {
-            inst.log_error(&format!("{F}: FMUstate is not an FMU state of this FMU"));
-            return Status::Error;
-        };
-        *size = Instance::<M>::serialize(s).len();
-        Status::Ok
+        common::serialized_state_size(inst, &API, F, state, size.as_mut())
     })
 }
 
@@ -529,26 +342,7 @@ pub unsafe extern "C" fn serialize_fmu_state<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2SerializeFMUstate";
     with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &Instance::<M>::STATE_PHASES) {
-            return s;
-        }
-        let Some(s) = Snapshot::from_ptr(state) else {
-            inst.log_error(&format!("{F}: FMUstate is not an FMU state of this FMU"));
-            return Status::Error;
-        };
-        let data = Instance::<M>::serialize(s);
-        if size < data.len() {
-            inst.log_error(&format!(
-                "{F}: size = {size}, the state needs {} bytes",
-                data.len()
-            ));
-            return Status::Error;
-        }
-        let Some(out) = slice_mut(bytes as *mut u8, data.len()) else {
-            return null_arg(inst, F, "serializedState");
-        };
-        out.copy_from_slice(&data);
-        Status::Ok
+        common::serialize_state(inst, &API, F, state, bytes as *mut u8, size)
     })
 }
 
@@ -560,95 +354,38 @@ pub unsafe extern "C" fn de_serialize_fmu_state<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2DeSerializeFMUstate";
     with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &Instance::<M>::STATE_PHASES) {
-            return s;
-        }
-        let Some(data) = slice(bytes as *const u8, size) else {
-            return null_arg(inst, F, "serializedState");
-        };
-        let Some(slot) = state.as_mut() else {
-            return null_arg(inst, F, "FMUstate");
-        };
-        match inst.deserialize(data) {
-            Ok(s) => {
-                *slot = Box::into_raw(s) as fmi2FMUstate;
-                Status::Ok
-            }
-            Err(m) => {
-                inst.log_error(&format!("{F}: {m}"));
-                Status::Error
-            }
-        }
+        common::deserialize_state(
+            inst,
+            &API,
+            F,
+            slice(bytes as *const u8, size),
+            state.as_mut(),
+        )
     })
 }
 
 // ---------------------------------------------------------------- not provided
 
-pub unsafe extern "C" fn get_directional_derivative<M: FmuModel>(
-    c: fmi2Component,
-    _unknown: *const fmi2ValueReference,
-    _n_unknown: usize,
-    _known: *const fmi2ValueReference,
-    _n_known: usize,
-    _dv_known: *const fmi2Real,
-    _dv_unknown: *mut fmi2Real,
-) -> fmi2Status {
-    const F: &str = "fmi2GetDirectionalDerivative";
-    with::<M>(c, F, |inst| {
-        unsupported(inst, F, "providesDirectionalDerivative = false")
-    })
-}
-
-pub unsafe extern "C" fn set_real_input_derivatives<M: FmuModel>(
-    c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *const fmi2Real,
-) -> fmi2Status {
-    const F: &str = "fmi2SetRealInputDerivatives";
-    with::<M>(c, F, |inst| {
-        unsupported(
-            inst,
-            F,
-            "canInterpolateInputs = false: inputs are held over the step",
-        )
-    })
-}
-
-pub unsafe extern "C" fn get_real_output_derivatives<M: FmuModel>(
-    c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *mut fmi2Real,
-) -> fmi2Status {
-    const F: &str = "fmi2GetRealOutputDerivatives";
-    with::<M>(c, F, |inst| {
-        unsupported(inst, F, "maxOutputDerivativeOrder = 0")
-    })
-}
-
-macro_rules! model_exchange_only {
-    ($($name:ident = $cname:literal ( $($arg:ident : $ty:ty),* );)*) => {$(
-        pub unsafe extern "C" fn $name<M: FmuModel>(c: fmi2Component $(, $arg: $ty)*) -> fmi2Status {
-            $(let _ = $arg;)*
-            with::<M>(c, $cname, |inst| unsupported(inst, $cname, MODEL_EXCHANGE))
-        }
-    )*};
-}
-
-model_exchange_only! {
-    enter_event_mode = "fmi2EnterEventMode"();
-    new_discrete_states = "fmi2NewDiscreteStates"(_info: *mut fmi2EventInfo);
-    enter_continuous_time_mode = "fmi2EnterContinuousTimeMode"();
-    completed_integrator_step = "fmi2CompletedIntegratorStep"(_no_set: fmi2Boolean, _enter: *mut fmi2Boolean, _term: *mut fmi2Boolean);
-    set_time = "fmi2SetTime"(_time: fmi2Real);
-    set_continuous_states = "fmi2SetContinuousStates"(_x: *const fmi2Real, _nx: usize);
-    get_derivatives = "fmi2GetDerivatives"(_dx: *mut fmi2Real, _nx: usize);
-    get_event_indicators = "fmi2GetEventIndicators"(_z: *mut fmi2Real, _nz: usize);
-    get_continuous_states = "fmi2GetContinuousStates"(_x: *mut fmi2Real, _nx: usize);
-    get_nominals_of_continuous_states = "fmi2GetNominalsOfContinuousStates"(_x: *mut fmi2Real, _nx: usize);
+not_provided! { fmi2Component => fmi2Status;
+    get_directional_derivative = "fmi2GetDirectionalDerivative", "providesDirectionalDerivative = false", (
+        _unknown: *const fmi2ValueReference, _n_unknown: usize, _known: *const fmi2ValueReference,
+        _n_known: usize, _dv_known: *const fmi2Real, _dv_unknown: *mut fmi2Real);
+    set_real_input_derivatives = "fmi2SetRealInputDerivatives",
+        "canInterpolateInputs = false: inputs are held over the step", (
+        _vr: *const fmi2ValueReference, _nvr: usize, _order: *const fmi2Integer, _value: *const fmi2Real);
+    get_real_output_derivatives = "fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder = 0", (
+        _vr: *const fmi2ValueReference, _nvr: usize, _order: *const fmi2Integer, _value: *mut fmi2Real);
+    enter_event_mode = "fmi2EnterEventMode", CS_ONLY, ();
+    new_discrete_states = "fmi2NewDiscreteStates", CS_ONLY, (_info: *mut fmi2EventInfo);
+    enter_continuous_time_mode = "fmi2EnterContinuousTimeMode", CS_ONLY, ();
+    completed_integrator_step = "fmi2CompletedIntegratorStep", CS_ONLY, (
+        _no_set: fmi2Boolean, _enter: *mut fmi2Boolean, _term: *mut fmi2Boolean);
+    set_time = "fmi2SetTime", CS_ONLY, (_time: fmi2Real);
+    set_continuous_states = "fmi2SetContinuousStates", CS_ONLY, (_x: *const fmi2Real, _nx: usize);
+    get_derivatives = "fmi2GetDerivatives", CS_ONLY, (_dx: *mut fmi2Real, _nx: usize);
+    get_event_indicators = "fmi2GetEventIndicators", CS_ONLY, (_z: *mut fmi2Real, _nz: usize);
+    get_continuous_states = "fmi2GetContinuousStates", CS_ONLY, (_x: *mut fmi2Real, _nx: usize);
+    get_nominals_of_continuous_states = "fmi2GetNominalsOfContinuousStates", CS_ONLY, (_x: *mut fmi2Real, _nx: usize);
 }
 
 // ---------------------------------------------------------------- stepping
@@ -673,15 +410,35 @@ pub unsafe extern "C" fn cancel_step<M: FmuModel>(c: fmi2Component) -> fmi2Statu
     })
 }
 
-const STATUS_PHASES: [Phase; 3] = [Phase::Step, Phase::StepFailed, Phase::Terminated];
-
-fn no_status<M: FmuModel>(inst: &Instance<M>, func: &str, kind: fmi2StatusKind) -> Status {
-    inst.logger.log(
-        Status::Discard,
-        crate::log::Category::StatusDiscard,
-        &format!("{func}: status kind {kind} is not available (no asynchronous steps)"),
-    );
-    Status::Discard
+/// The status getters: what [`step_status`] answers for the kinds that
+/// `known` picks, Discard for the others (there are no asynchronous steps).
+fn status<M: FmuModel, T>(
+    inst: &mut Instance<M>,
+    func: &str,
+    kind: fmi2StatusKind,
+    value: Option<&mut T>,
+    known: impl FnOnce(&StepStatus, fmi2StatusKind) -> Option<T>,
+) -> Status {
+    if let Err(s) = inst.allow(func, &[Phase::Step, Phase::StepFailed, Phase::Terminated]) {
+        return s;
+    }
+    let Some(value) = value else {
+        return null_arg(inst, func, "value");
+    };
+    match known(&step_status(inst), kind) {
+        Some(x) => {
+            *value = x;
+            Status::Ok
+        }
+        None => {
+            inst.logger.log(
+                Status::Discard,
+                Category::StatusDiscard,
+                &format!("{func}: status kind {kind} is not available (no asynchronous steps)"),
+            );
+            Status::Discard
+        }
+    }
 }
 
 pub unsafe extern "C" fn get_status<M: FmuModel>(
@@ -691,13 +448,7 @@ pub unsafe extern "C" fn get_status<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2GetStatus";
     with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &STATUS_PHASES) {
-            return s;
-        }
-        if value.is_null() {
-            return null_arg(inst, F, "value");
-        }
-        no_status(inst, F, kind)
+        status(inst, F, kind, value.as_mut(), |_, _| None)
     })
 }
 
@@ -708,18 +459,9 @@ pub unsafe extern "C" fn get_real_status<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2GetRealStatus";
     with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &STATUS_PHASES) {
-            return s;
-        }
-        let Some(value) = value.as_mut() else {
-            return null_arg(inst, F, "value");
-        };
-        if kind == fmi2StatusKind_fmi2LastSuccessfulTime {
-            *value = inst.time;
-            Status::Ok
-        } else {
-            no_status(inst, F, kind)
-        }
+        status(inst, F, kind, value.as_mut(), |s, k| {
+            (k == fmi2StatusKind_fmi2LastSuccessfulTime).then_some(s.last_successful_time)
+        })
     })
 }
 
@@ -730,13 +472,7 @@ pub unsafe extern "C" fn get_integer_status<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2GetIntegerStatus";
     with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &STATUS_PHASES) {
-            return s;
-        }
-        if value.is_null() {
-            return null_arg(inst, F, "value");
-        }
-        no_status(inst, F, kind)
+        status(inst, F, kind, value.as_mut(), |_, _| None)
     })
 }
 
@@ -747,18 +483,9 @@ pub unsafe extern "C" fn get_boolean_status<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2GetBooleanStatus";
     with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &STATUS_PHASES) {
-            return s;
-        }
-        let Some(value) = value.as_mut() else {
-            return null_arg(inst, F, "value");
-        };
-        if kind == fmi2StatusKind_fmi2Terminated {
-            *value = 0; // the FMU never asks to terminate
-            Status::Ok
-        } else {
-            no_status(inst, F, kind)
-        }
+        status(inst, F, kind, value.as_mut(), |s, k| {
+            (k == fmi2StatusKind_fmi2Terminated).then_some(fmi2Boolean::from_bool(s.terminate))
+        })
     })
 }
 
@@ -769,13 +496,7 @@ pub unsafe extern "C" fn get_string_status<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2GetStringStatus";
     with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &STATUS_PHASES) {
-            return s;
-        }
-        if value.is_null() {
-            return null_arg(inst, F, "value");
-        }
-        no_status(inst, F, kind)
+        status(inst, F, kind, value.as_mut(), |_, _| None)
     })
 }
 

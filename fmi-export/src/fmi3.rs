@@ -1,62 +1,90 @@
-//! FMI 3.0 Co-Simulation: the generic implementations behind the C symbols
-//! that [`crate::export_fmi3!`] defines. Same rules as [`crate::fmi2`]:
-//! pointers checked, panics contained, errors logged via `logMessage`.
-//! Only scalar variables: `nValues` must equal `nValueReferences`.
+//! FMI 3.0 Co-Simulation: the C symbols that [`crate::export_fmi3!`]
+//! defines, each a thin layer over a body shared with FMI 2
+//! (modules `common`, `instance`), under the same rules as
+//! [`crate::fmi2`]: pointers checked, panics contained, errors logged via
+//! `logMessage`. Only scalar variables: `nValues` must equal
+//! `nValueReferences`. Written here is only what FMI 3 alone has: the
+//! refused interface types, the start time at EnterInitializationMode, the
+//! DoStep outputs, the integer and binary types, the functions of clocks,
+//! events and configuration (all refused).
 
 #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
 
 use std::ffi::c_char;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::fmi2::{cstr, slice, slice_mut};
-use crate::instance::{panic_message, FmiVersion, Instance, Phase, Snapshot};
+use crate::common::{
+    self, cstr, not_provided, null_arg, slice, slice_mut, step_status, Api, Instantiate, ValueType,
+    CS_ONLY,
+};
+use crate::instance::{FmiVersion, Instance, Phase};
 use crate::log::{Logger, Sink, Status};
 use crate::model::FmuModel;
 use crate::sys::fmi3::*;
-use crate::token::instantiation_token;
 use crate::variable::{Value, VarType};
 
-const ERROR: fmi3Status = fmi3Status_fmi3Error;
+const API: Api = Api {
+    version: FmiVersion::Fmi3,
+    vrs: "valueReferences",
+    values: "values",
+    float64: "Float64",
+    state: "FMUState",
+};
 
+/// Runs `body` on the instance behind `c` ([`common::with`]).
+#[inline]
 unsafe fn with<M: FmuModel>(
     c: fmi3Instance,
     func: &str,
     body: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> fmi3Status {
-    match Instance::<M>::from_ptr(c, FmiVersion::Fmi3) {
-        Some(inst) => inst.guard(func, body).fmi3(),
-        None => ERROR,
-    }
+    common::with(c, &API, func, body).fmi3()
 }
 
-fn null_arg<M: FmuModel>(inst: &Instance<M>, func: &str, what: &str) -> Status {
-    inst.log_error(&format!("{func}: `{what}` is a null pointer"));
-    Status::Error
-}
-
-fn unsupported<M: FmuModel>(inst: &Instance<M>, func: &str, why: &str) -> Status {
-    inst.log_error(&format!("{func}: not supported ({why})"));
-    Status::Error
-}
-
-fn scalar_counts<M: FmuModel>(
-    inst: &Instance<M>,
+/// [`with`] for a get/set, which first checks `nValues` against
+/// `nValueReferences` (all variables are scalars).
+#[inline]
+unsafe fn with_scalars<M: FmuModel>(
+    c: fmi3Instance,
     func: &str,
     nvr: usize,
     nvalues: usize,
-) -> Result<(), Status> {
-    if nvr == nvalues {
-        Ok(())
-    } else {
-        inst.log_error(&format!(
-            "{func}: nValues = {nvalues} differs from nValueReferences = {nvr} (all variables are scalars)"
-        ));
-        Err(Status::Error)
-    }
+    body: impl FnOnce(&mut Instance<M>) -> Status,
+) -> fmi3Status {
+    with::<M>(c, func, |inst| {
+        if nvr == nvalues {
+            body(inst)
+        } else {
+            inst.log_error(&format!(
+                "{func}: nValues = {nvalues} differs from nValueReferences = {nvr} (all variables are scalars)"
+            ));
+            Status::Error
+        }
+    })
 }
 
-const CS_ONLY: &str = "this FMU implements Co-Simulation only";
 const NO_EVENT_MODE: &str = "hasEventMode = false";
+
+const INT32: ValueType<fmi3Int32> = ValueType {
+    name: "Int32",
+    accepted: &[VarType::Int32],
+    get: |v| match v {
+        Value::I32(x) => Ok(x),
+        other => Err(common::model_returned(other)),
+    },
+    set: |_, x| Ok(Value::I32(x)),
+};
+
+const UINT64: ValueType<fmi3UInt64> = ValueType {
+    name: "UInt64",
+    accepted: &[VarType::UInt64],
+    get: |v| match v {
+        Value::U64(x) => Ok(x),
+        other => Err(common::model_returned(other)),
+    },
+    set: |_, x| Ok(Value::U64(x)),
+};
+
+const BOOLEAN: ValueType<fmi3Boolean> = common::boolean();
 
 // ---------------------------------------------------------------- common
 
@@ -72,23 +100,7 @@ pub unsafe extern "C" fn set_debug_logging<M: FmuModel>(
 ) -> fmi3Status {
     const F: &str = "fmi3SetDebugLogging";
     with::<M>(c, F, |inst| {
-        let Some(cats) = slice(categories, n) else {
-            return null_arg(inst, F, "categories");
-        };
-        let mut names = Vec::with_capacity(n);
-        for p in cats {
-            match cstr(*p) {
-                Some(s) => names.push(s.to_string()),
-                None => return null_arg(inst, F, "categories[i]"),
-            }
-        }
-        match inst.logger.set_debug_logging(logging_on, &names) {
-            Ok(()) => Status::Ok,
-            Err(unknown) => {
-                inst.log_error(&format!("{F}: unknown log categories {unknown:?}"));
-                Status::Error
-            }
-        }
+        common::set_debug_logging(inst, F, logging_on, slice(categories, n))
     })
 }
 
@@ -106,76 +118,35 @@ pub unsafe extern "C" fn instantiate_co_simulation<M: FmuModel>(
     log_message: fmi3LogMessageCallback,
     _intermediate_update: fmi3IntermediateUpdateCallback,
 ) -> fmi3Instance {
-    const F: &str = "fmi3InstantiateCoSimulation";
-    let name = cstr(instance_name).unwrap_or("");
-    let early = Logger::new(
-        Sink::Fmi3 {
-            log: log_message,
-            env,
-        },
-        if name.is_empty() { "?" } else { name },
-        false,
-    );
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        if name.is_empty() {
-            return Err(format!("{F}: instanceName must be a non-empty string"));
-        }
-        let expected = instantiation_token::<M>();
-        match cstr(token) {
-            Some(t) if t == expected => {}
-            t => {
-                return Err(format!(
-                    "{F}: instantiationToken {t:?} does not match this binary's {expected:?}"
-                ))
-            }
-        }
-        let logger = Logger::new(
-            Sink::Fmi3 {
-                log: log_message,
-                env,
-            },
-            name,
-            logging_on,
-        );
-        let inst = Instance::<M>::new(FmiVersion::Fmi3, logger).map_err(|e| format!("{F}: {e}"))?;
-        if event_mode_used {
-            inst.logger().warning(&format!(
-                "{F}: eventModeUsed ignored: the FMU has no event mode"
-            ));
-        }
-        if n_required_intermediate > 0 {
-            inst.logger().warning(&format!(
-                "{F}: requiredIntermediateVariables ignored: no intermediate update"
-            ));
-        }
-        Ok(inst)
-    }));
-    match result {
-        Ok(Ok(inst)) => {
-            inst.logger()
-                .event(&format!("{F}: {} instantiated", M::MODEL_NAME));
-            Box::into_raw(inst) as fmi3Instance
-        }
-        Ok(Err(msg)) => {
-            early.error(&msg);
-            std::ptr::null_mut()
-        }
-        Err(e) => {
-            early.error(&format!(
-                "{F}: internal error (panic): {}",
-                panic_message(&*e)
-            ));
-            std::ptr::null_mut()
-        }
-    }
+    let args = Instantiate {
+        func: "fmi3InstantiateCoSimulation",
+        version: FmiVersion::Fmi3,
+        name: cstr(instance_name),
+        refused_type: None,
+        token_name: "instantiationToken",
+        token,
+        logging_on,
+        ignored: &[
+            (
+                event_mode_used,
+                "eventModeUsed ignored: the FMU has no event mode",
+            ),
+            (
+                n_required_intermediate > 0,
+                "requiredIntermediateVariables ignored: no intermediate update",
+            ),
+        ],
+    };
+    common::instantiate::<M>(args, || Sink::Fmi3 {
+        log: log_message,
+        env,
+    })
 }
 
-pub unsafe extern "C" fn instantiate_model_exchange<M: FmuModel>(
+/// The interface types other than Co-Simulation: no instance, an error.
+unsafe fn refuse_instantiation(
+    func: &str,
     instance_name: fmi3String,
-    _token: fmi3String,
-    _resource_path: fmi3String,
-    _visible: fmi3Boolean,
-    _logging_on: fmi3Boolean,
     env: fmi3InstanceEnvironment,
     log_message: fmi3LogMessageCallback,
 ) -> fmi3Instance {
@@ -188,8 +159,25 @@ pub unsafe extern "C" fn instantiate_model_exchange<M: FmuModel>(
         name,
         false,
     )
-    .error(&format!("fmi3InstantiateModelExchange: {CS_ONLY}"));
+    .error(&format!("{func}: {CS_ONLY}"));
     std::ptr::null_mut()
+}
+
+pub unsafe extern "C" fn instantiate_model_exchange<M: FmuModel>(
+    instance_name: fmi3String,
+    _token: fmi3String,
+    _resource_path: fmi3String,
+    _visible: fmi3Boolean,
+    _logging_on: fmi3Boolean,
+    env: fmi3InstanceEnvironment,
+    log_message: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    refuse_instantiation(
+        "fmi3InstantiateModelExchange",
+        instance_name,
+        env,
+        log_message,
+    )
 }
 
 pub unsafe extern "C" fn instantiate_scheduled_execution<M: FmuModel>(
@@ -204,25 +192,16 @@ pub unsafe extern "C" fn instantiate_scheduled_execution<M: FmuModel>(
     _lock: fmi3LockPreemptionCallback,
     _unlock: fmi3UnlockPreemptionCallback,
 ) -> fmi3Instance {
-    let name = cstr(instance_name).unwrap_or("?");
-    Logger::new(
-        Sink::Fmi3 {
-            log: log_message,
-            env,
-        },
-        name,
-        false,
+    refuse_instantiation(
+        "fmi3InstantiateScheduledExecution",
+        instance_name,
+        env,
+        log_message,
     )
-    .error(&format!("fmi3InstantiateScheduledExecution: {CS_ONLY}"));
-    std::ptr::null_mut()
 }
 
 pub unsafe extern "C" fn free_instance<M: FmuModel>(c: fmi3Instance) {
-    if let Some(inst) = Instance::<M>::from_ptr(c, FmiVersion::Fmi3) {
-        inst.invalidate();
-        let b = Box::from_raw(inst as *mut Instance<M>);
-        let _ = catch_unwind(AssertUnwindSafe(move || drop(b)));
-    }
+    common::free_instance::<M>(c, &API)
 }
 
 pub unsafe extern "C" fn enter_initialization_mode<M: FmuModel>(
@@ -270,17 +249,8 @@ pub unsafe extern "C" fn get_float64<M: FmuModel>(
     nvalues: usize,
 ) -> fmi3Status {
     const F: &str = "fmi3GetFloat64";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = scalar_counts(inst, F, nvr, nvalues) {
-            return s;
-        }
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "valueReferences");
-        };
-        let Some(out) = slice_mut(values, nvr) else {
-            return null_arg(inst, F, "values");
-        };
-        inst.get_f64_values(F, vrs, out, "Float64")
+    with_scalars::<M>(c, F, nvr, nvalues, |inst| {
+        common::get_float64(inst, &API, F, slice(vr, nvr), slice_mut(values, nvr))
     })
 }
 
@@ -292,20 +262,15 @@ pub unsafe extern "C" fn get_int32<M: FmuModel>(
     nvalues: usize,
 ) -> fmi3Status {
     const F: &str = "fmi3GetInt32";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = scalar_counts(inst, F, nvr, nvalues) {
-            return s;
-        }
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "valueReferences");
-        };
-        let Some(out) = slice_mut(values, nvr) else {
-            return null_arg(inst, F, "values");
-        };
-        inst.get_values(F, vrs, out, &[VarType::Int32], "Int32", |_, v| match v {
-            Value::I32(x) => Ok(x),
-            other => Err(format!("model returned {other:?}")),
-        })
+    with_scalars::<M>(c, F, nvr, nvalues, |inst| {
+        common::get(
+            inst,
+            &API,
+            F,
+            slice(vr, nvr),
+            slice_mut(values, nvr),
+            &INT32,
+        )
     })
 }
 
@@ -317,20 +282,15 @@ pub unsafe extern "C" fn get_uint64<M: FmuModel>(
     nvalues: usize,
 ) -> fmi3Status {
     const F: &str = "fmi3GetUInt64";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = scalar_counts(inst, F, nvr, nvalues) {
-            return s;
-        }
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "valueReferences");
-        };
-        let Some(out) = slice_mut(values, nvr) else {
-            return null_arg(inst, F, "values");
-        };
-        inst.get_values(F, vrs, out, &[VarType::UInt64], "UInt64", |_, v| match v {
-            Value::U64(x) => Ok(x),
-            other => Err(format!("model returned {other:?}")),
-        })
+    with_scalars::<M>(c, F, nvr, nvalues, |inst| {
+        common::get(
+            inst,
+            &API,
+            F,
+            slice(vr, nvr),
+            slice_mut(values, nvr),
+            &UINT64,
+        )
     })
 }
 
@@ -342,26 +302,14 @@ pub unsafe extern "C" fn get_boolean<M: FmuModel>(
     nvalues: usize,
 ) -> fmi3Status {
     const F: &str = "fmi3GetBoolean";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = scalar_counts(inst, F, nvr, nvalues) {
-            return s;
-        }
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "valueReferences");
-        };
-        let Some(out) = slice_mut(values, nvr) else {
-            return null_arg(inst, F, "values");
-        };
-        inst.get_values(
+    with_scalars::<M>(c, F, nvr, nvalues, |inst| {
+        common::get(
+            inst,
+            &API,
             F,
-            vrs,
-            out,
-            &[VarType::Boolean],
-            "Boolean",
-            |_, v| match v {
-                Value::Bool(x) => Ok(x),
-                other => Err(format!("model returned {other:?}")),
-            },
+            slice(vr, nvr),
+            slice_mut(values, nvr),
+            &BOOLEAN,
         )
     })
 }
@@ -374,17 +322,8 @@ pub unsafe extern "C" fn set_float64<M: FmuModel>(
     nvalues: usize,
 ) -> fmi3Status {
     const F: &str = "fmi3SetFloat64";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = scalar_counts(inst, F, nvr, nvalues) {
-            return s;
-        }
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "valueReferences");
-        };
-        let Some(vals) = slice(values, nvr) else {
-            return null_arg(inst, F, "values");
-        };
-        inst.set_f64_values(F, vrs, vals, "Float64")
+    with_scalars::<M>(c, F, nvr, nvalues, |inst| {
+        common::set_float64(inst, &API, F, slice(vr, nvr), slice(values, nvr))
     })
 }
 
@@ -396,19 +335,8 @@ pub unsafe extern "C" fn set_int32<M: FmuModel>(
     nvalues: usize,
 ) -> fmi3Status {
     const F: &str = "fmi3SetInt32";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = scalar_counts(inst, F, nvr, nvalues) {
-            return s;
-        }
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "valueReferences");
-        };
-        let Some(vals) = slice(values, nvr) else {
-            return null_arg(inst, F, "values");
-        };
-        inst.set_values(F, vrs, vals, &[VarType::Int32], "Int32", |_, x| {
-            Ok(Value::I32(x))
-        })
+    with_scalars::<M>(c, F, nvr, nvalues, |inst| {
+        common::set(inst, &API, F, slice(vr, nvr), slice(values, nvr), &INT32)
     })
 }
 
@@ -420,19 +348,8 @@ pub unsafe extern "C" fn set_uint64<M: FmuModel>(
     nvalues: usize,
 ) -> fmi3Status {
     const F: &str = "fmi3SetUInt64";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = scalar_counts(inst, F, nvr, nvalues) {
-            return s;
-        }
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "valueReferences");
-        };
-        let Some(vals) = slice(values, nvr) else {
-            return null_arg(inst, F, "values");
-        };
-        inst.set_values(F, vrs, vals, &[VarType::UInt64], "UInt64", |_, x| {
-            Ok(Value::U64(x))
-        })
+    with_scalars::<M>(c, F, nvr, nvalues, |inst| {
+        common::set(inst, &API, F, slice(vr, nvr), slice(values, nvr), &UINT64)
     })
 }
 
@@ -444,44 +361,27 @@ pub unsafe extern "C" fn set_boolean<M: FmuModel>(
     nvalues: usize,
 ) -> fmi3Status {
     const F: &str = "fmi3SetBoolean";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = scalar_counts(inst, F, nvr, nvalues) {
-            return s;
-        }
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "valueReferences");
-        };
-        let Some(vals) = slice(values, nvr) else {
-            return null_arg(inst, F, "values");
-        };
-        inst.set_values(F, vrs, vals, &[VarType::Boolean], "Boolean", |_, x| {
-            Ok(Value::Bool(x))
-        })
+    with_scalars::<M>(c, F, nvr, nvalues, |inst| {
+        common::set(inst, &API, F, slice(vr, nvr), slice(values, nvr), &BOOLEAN)
     })
 }
 
-/// Get/set of a type that no variable of the table has: any value
-/// reference is unknown (an empty request is fine in a valid state).
+/// Get/set of a type that no variable of the table has
+/// ([`common::get_absent`], [`common::set_absent`]).
 macro_rules! no_such_type {
     ($($get:ident, $set:ident, $ty:ty, $gname:literal, $sname:literal, $tname:literal;)*) => {$(
         pub unsafe extern "C" fn $get<M: FmuModel>(
             c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, values: *mut $ty, nvalues: usize,
         ) -> fmi3Status {
-            with::<M>(c, $gname, |inst| {
-                if let Err(s) = scalar_counts(inst, $gname, nvr, nvalues) { return s; }
-                let Some(vrs) = slice(vr, nvr) else { return null_arg(inst, $gname, "valueReferences") };
-                let Some(out) = slice_mut(values, nvr) else { return null_arg(inst, $gname, "values") };
-                inst.get_values($gname, vrs, out, &[], $tname, |_, _| Err(format!("no {} variables", $tname)))
+            with_scalars::<M>(c, $gname, nvr, nvalues, |inst| {
+                common::get_absent(inst, &API, $gname, slice(vr, nvr), slice_mut(values, nvr), $tname)
             })
         }
         pub unsafe extern "C" fn $set<M: FmuModel>(
             c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, values: *const $ty, nvalues: usize,
         ) -> fmi3Status {
-            with::<M>(c, $sname, |inst| {
-                if let Err(s) = scalar_counts(inst, $sname, nvr, nvalues) { return s; }
-                let Some(vrs) = slice(vr, nvr) else { return null_arg(inst, $sname, "valueReferences") };
-                let Some(vals) = slice(values, nvr) else { return null_arg(inst, $sname, "values") };
-                inst.set_values($sname, vrs, vals, &[], $tname, |_, _| Err(format!("no {} variables", $tname)))
+            with_scalars::<M>(c, $sname, nvr, nvalues, |inst| {
+                common::set_absent(inst, &API, $sname, slice(vr, nvr), slice(values, nvr), $tname)
             })
         }
     )*};
@@ -507,22 +407,13 @@ pub unsafe extern "C" fn get_binary<M: FmuModel>(
     nvalues: usize,
 ) -> fmi3Status {
     const F: &str = "fmi3GetBinary";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = scalar_counts(inst, F, nvr, nvalues) {
-            return s;
-        }
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "valueReferences");
-        };
-        if slice_mut(sizes, nvr).is_none() {
+    with_scalars::<M>(c, F, nvr, nvalues, |inst| {
+        let vrs = slice(vr, nvr);
+        // `valueSizes` is checked between the two arrays.
+        if vrs.is_some() && slice_mut(sizes, nvr).is_none() {
             return null_arg(inst, F, "valueSizes");
         }
-        let Some(out) = slice_mut(values, nvr) else {
-            return null_arg(inst, F, "values");
-        };
-        inst.get_values(F, vrs, out, &[], "Binary", |_, _| {
-            Err("no Binary variables".into())
-        })
+        common::get_absent(inst, &API, F, vrs, slice_mut(values, nvr), "Binary")
     })
 }
 
@@ -535,43 +426,13 @@ pub unsafe extern "C" fn set_binary<M: FmuModel>(
     nvalues: usize,
 ) -> fmi3Status {
     const F: &str = "fmi3SetBinary";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = scalar_counts(inst, F, nvr, nvalues) {
-            return s;
-        }
-        let Some(vrs) = slice(vr, nvr) else {
-            return null_arg(inst, F, "valueReferences");
-        };
-        if slice(sizes, nvr).is_none() {
+    with_scalars::<M>(c, F, nvr, nvalues, |inst| {
+        let vrs = slice(vr, nvr);
+        if vrs.is_some() && slice(sizes, nvr).is_none() {
             return null_arg(inst, F, "valueSizes");
         }
-        let Some(vals) = slice(values, nvr) else {
-            return null_arg(inst, F, "values");
-        };
-        inst.set_values(F, vrs, vals, &[], "Binary", |_, _| {
-            Err("no Binary variables".into())
-        })
+        common::set_absent(inst, &API, F, vrs, slice(values, nvr), "Binary")
     })
-}
-
-pub unsafe extern "C" fn get_clock<M: FmuModel>(
-    c: fmi3Instance,
-    _vr: *const fmi3ValueReference,
-    _nvr: usize,
-    _values: *mut fmi3Clock,
-) -> fmi3Status {
-    const F: &str = "fmi3GetClock";
-    with::<M>(c, F, |inst| unsupported(inst, F, "no clocks"))
-}
-
-pub unsafe extern "C" fn set_clock<M: FmuModel>(
-    c: fmi3Instance,
-    _vr: *const fmi3ValueReference,
-    _nvr: usize,
-    _values: *const fmi3Clock,
-) -> fmi3Status {
-    const F: &str = "fmi3SetClock";
-    with::<M>(c, F, |inst| unsupported(inst, F, "no clocks"))
 }
 
 // ---------------------------------------------------------------- FMU state
@@ -582,28 +443,7 @@ pub unsafe extern "C" fn get_fmu_state<M: FmuModel>(
 ) -> fmi3Status {
     const F: &str = "fmi3GetFMUState";
     with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &Instance::<M>::STATE_PHASES) {
-            return s;
-        }
-        let Some(slot) = state.as_mut() else {
-            return null_arg(inst, F, "FMUState");
-        };
-        if slot.is_null() {
-            *slot = Box::into_raw(inst.save_state(None).unwrap()) as fmi3FMUState;
-        } else {
-            match Snapshot::from_ptr(*slot) {
-                Some(s) => {
-                    inst.save_state(Some(s));
-                }
-                None => {
-                    inst.log_error(&format!(
-                        "{F}: *FMUState is neither NULL nor an FMU state of this FMU"
-                    ));
-                    return Status::Error;
-                }
-            }
-        }
-        Status::Ok
+        common::get_state(inst, &API, F, state.as_mut())
     })
 }
 
@@ -612,18 +452,7 @@ pub unsafe extern "C" fn set_fmu_state<M: FmuModel>(
     state: fmi3FMUState,
 ) -> fmi3Status {
     const F: &str = "fmi3SetFMUState";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &Instance::<M>::STATE_PHASES) {
-            return s;
-        }
-        match Snapshot::from_ptr(state) {
-            Some(s) => inst.restore_state(F, s),
-            None => {
-                inst.log_error(&format!("{F}: FMUState is not an FMU state of this FMU"));
-                Status::Error
-            }
-        }
-    })
+    with::<M>(c, F, |inst| common::set_state(inst, &API, F, state))
 }
 
 pub unsafe extern "C" fn free_fmu_state<M: FmuModel>(
@@ -632,24 +461,7 @@ pub unsafe extern "C" fn free_fmu_state<M: FmuModel>(
 ) -> fmi3Status {
     const F: &str = "fmi3FreeFMUState";
     with::<M>(c, F, |inst| {
-        let Some(slot) = state.as_mut() else {
-            return null_arg(inst, F, "FMUState");
-        };
-        if slot.is_null() {
-            return Status::Ok;
-        }
-        match Snapshot::from_ptr(*slot) {
-            Some(s) => {
-                s.invalidate();
-                drop(Box::from_raw(s as *mut Snapshot));
-                *slot = std::ptr::null_mut();
-                Status::Ok
-            }
-            None => {
-                inst.log_error(&format!("{F}: *FMUState is not an FMU state of this FMU"));
-                Status::Error
-            }
-        }
+        common::free_state(inst, &API, F, state.as_mut())
     })
 }
 
@@ -660,18 +472,7 @@ pub unsafe extern "C" fn serialized_fmu_state_size<M: FmuModel>(
 ) -> fmi3Status {
     const F: &str = "fmi3SerializedFMUStateSize";
     with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &Instance::<M>::STATE_PHASES) {
-            return s;
-        }
-        let Some(size) = size.as_mut() else {
-            return null_arg(inst, F, "size");
-        };
-        let Some(s) = Snapshot::from_ptr(state) else {
-            inst.log_error(&format!("{F}: FMUState is not an FMU state of this FMU"));
-            return Status::Error;
-        };
-        *size = Instance::<M>::serialize(s).len();
-        Status::Ok
+        common::serialized_state_size(inst, &API, F, state, size.as_mut())
     })
 }
 
@@ -683,26 +484,7 @@ pub unsafe extern "C" fn serialize_fmu_state<M: FmuModel>(
 ) -> fmi3Status {
     const F: &str = "fmi3SerializeFMUState";
     with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &Instance::<M>::STATE_PHASES) {
-            return s;
-        }
-        let Some(s) = Snapshot::from_ptr(state) else {
-            inst.log_error(&format!("{F}: FMUState is not an FMU state of this FMU"));
-            return Status::Error;
-        };
-        let data = Instance::<M>::serialize(s);
-        if size < data.len() {
-            inst.log_error(&format!(
-                "{F}: size = {size}, the state needs {} bytes",
-                data.len()
-            ));
-            return Status::Error;
-        }
-        let Some(out) = slice_mut(bytes, data.len()) else {
-            return null_arg(inst, F, "serializedState");
-        };
-        out.copy_from_slice(&data);
-        Status::Ok
+        common::serialize_state(inst, &API, F, state, bytes, size)
     })
 }
 
@@ -714,25 +496,7 @@ pub unsafe extern "C" fn deserialize_fmu_state<M: FmuModel>(
 ) -> fmi3Status {
     const F: &str = "fmi3DeserializeFMUState";
     with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow(F, &Instance::<M>::STATE_PHASES) {
-            return s;
-        }
-        let Some(data) = slice(bytes, size) else {
-            return null_arg(inst, F, "serializedState");
-        };
-        let Some(slot) = state.as_mut() else {
-            return null_arg(inst, F, "FMUState");
-        };
-        match inst.deserialize(data) {
-            Ok(s) => {
-                *slot = Box::into_raw(s) as fmi3FMUState;
-                Status::Ok
-            }
-            Err(m) => {
-                inst.log_error(&format!("{F}: {m}"));
-                Status::Error
-            }
-        }
+        common::deserialize_state(inst, &API, F, slice(bytes, size), state.as_mut())
     })
 }
 
@@ -763,51 +527,27 @@ pub unsafe extern "C" fn do_step<M: FmuModel>(
             );
         };
         let status = inst.do_step(F, t, h);
-        *ev = false;
-        *term = false;
-        *early = false;
-        *last = inst.time;
+        let s = step_status(inst);
+        *ev = s.event_handling_needed;
+        *term = s.terminate;
+        *early = s.early_return;
+        *last = s.last_successful_time;
         status
-    })
-}
-
-pub unsafe extern "C" fn enter_step_mode<M: FmuModel>(c: fmi3Instance) -> fmi3Status {
-    const F: &str = "fmi3EnterStepMode";
-    with::<M>(c, F, |inst| {
-        unsupported(
-            inst,
-            F,
-            "hasEventMode = false: ExitInitializationMode leads directly to Step Mode",
-        )
-    })
-}
-
-pub unsafe extern "C" fn get_output_derivatives<M: FmuModel>(
-    c: fmi3Instance,
-    _vr: *const fmi3ValueReference,
-    _nvr: usize,
-    _orders: *const fmi3Int32,
-    _values: *mut fmi3Float64,
-    _nvalues: usize,
-) -> fmi3Status {
-    const F: &str = "fmi3GetOutputDerivatives";
-    with::<M>(c, F, |inst| {
-        unsupported(inst, F, "maxOutputDerivativeOrder = 0")
     })
 }
 
 // ---------------------------------------------------------------- not provided
 
-macro_rules! not_provided {
-    ($($name:ident = $cname:literal, $why:expr, ( $($arg:ident : $ty:ty),* );)*) => {$(
-        pub unsafe extern "C" fn $name<M: FmuModel>(instance: fmi3Instance $(, $arg: $ty)*) -> fmi3Status {
-            $(let _ = $arg;)*
-            with::<M>(instance, $cname, |inst| unsupported(inst, $cname, $why))
-        }
-    )*};
-}
-
-not_provided! {
+not_provided! { fmi3Instance => fmi3Status;
+    enter_step_mode = "fmi3EnterStepMode",
+        "hasEventMode = false: ExitInitializationMode leads directly to Step Mode", ();
+    get_output_derivatives = "fmi3GetOutputDerivatives", "maxOutputDerivativeOrder = 0", (
+        _vr: *const fmi3ValueReference, _nvr: usize, _orders: *const fmi3Int32,
+        _values: *mut fmi3Float64, _nvalues: usize);
+    get_clock = "fmi3GetClock", "no clocks", (
+        _vr: *const fmi3ValueReference, _nvr: usize, _values: *mut fmi3Clock);
+    set_clock = "fmi3SetClock", "no clocks", (
+        _vr: *const fmi3ValueReference, _nvr: usize, _values: *const fmi3Clock);
     enter_configuration_mode = "fmi3EnterConfigurationMode", "no structural parameters", ();
     exit_configuration_mode = "fmi3ExitConfigurationMode", "no structural parameters", ();
     enter_event_mode = "fmi3EnterEventMode", NO_EVENT_MODE, ();

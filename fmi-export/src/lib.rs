@@ -10,8 +10,11 @@
 //! The shims enforce the standards' state machines, check every pointer and
 //! value reference, keep all state per instance (no globals), contain panics
 //! (`catch_unwind` on every entry; a panic makes the instance Fatal) and log
-//! through the host's callback with the standard's categories.
+//! through the host's callback with the standard's categories. Each C
+//! function of [`fmi2`] and [`fmi3`] only converts its arguments and status
+//! around one version-independent body (`common`, `instance`).
 
+mod common;
 pub mod docs;
 pub mod fmi2;
 pub mod fmi3;
