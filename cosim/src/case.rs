@@ -35,6 +35,7 @@ fn metadata(side: &Value) -> BTreeMap<String, String> {
         "seed",
         "fmus",
         "fault",
+        "faults",
         "tool",
         "parameters",
     ] {

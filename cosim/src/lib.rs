@@ -1,7 +1,8 @@
 //! `cosim`: a co-simulation master for the rotor-AMB FMUs (issue 4).
 //!
 //! It loads `.fmu` archives through the FMI C API like any third-party
-//! master (nothing of the models is linked), couples the plant and the
+//! master (no model code is linked: `rotor_core` is used only to decode the
+//! plant's recorded parameters into the true fault of the sidecar), couples the plant and the
 //! controller by variable name with a fixed communication step, runs
 //! scenario campaigns in parallel and writes CSV, MCAP and a JSON sidecar
 //! per case; `cosim ssp` packs a scenario as an SSP 1.0 archive.
@@ -11,6 +12,7 @@
 //! [`case`] (one case) -> [`master`] (the loop) -> [`output`] (files).
 
 pub mod case;
+pub mod digest;
 pub mod error;
 pub mod fmu;
 pub mod interrupt;

@@ -5,7 +5,8 @@
 
 mod common;
 
-use rotor_core::spec::{FaultPosition, FaultSpec, Segment};
+use rotor_core::fault::{FaultPosition, ShaftFault};
+use rotor_core::spec::Segment;
 use rotor_core::stepper::{Ordering, SampledLoop};
 use rotor_core::{Model, RotorAmbSystem, RotorSpec};
 
@@ -42,7 +43,7 @@ fn spec() -> RotorSpec {
     s.noise.seed = 7;
     s.noise.sensor_noise_m2_s = 1e-14;
     s.shaft.elements_per_segment = [3, 1, 1];
-    s.fault = Some(FaultSpec {
+    s.fault = Some(ShaftFault {
         segment: Some(Segment::S1),
         position: Some(FaultPosition::NearLeft),
         start_m: None,

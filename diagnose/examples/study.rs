@@ -17,7 +17,8 @@ use diagnose::corr::Estimator;
 use diagnose::diagnosis::{bank_for, diagnose, from_msds, msds, Locate, LocateOptions};
 use diagnose::features::{table3, FeaturePlan, FeatureSpec, Planes, RunFeatures};
 use diagnose::training::{parallel, train, TrainOptions};
-use rotor_core::spec::{FaultSpec, PaperCase, Segment};
+use rotor_core::fault::ShaftFault;
+use rotor_core::spec::{PaperCase, Segment};
 use rotor_core::stepper::Ordering;
 use rotor_core::{Model, RotorAmbSystem, RotorSpec};
 use serde_json::json;
@@ -113,7 +114,7 @@ fn main() {
                 segment,
                 PaperCase {
                     segment,
-                    position: rotor_core::spec::FaultPosition::Centre,
+                    position: rotor_core::fault::FaultPosition::Centre,
                 }
                 .apply_healthy(&base),
             )
@@ -168,7 +169,7 @@ fn main() {
             for k in 0..sweep_seeds {
                 let seed = 2000 + k;
                 let mut spec = case.apply(&base);
-                spec.fault = Some(FaultSpec {
+                spec.fault = Some(ShaftFault {
                     xi_s: xi,
                     xi_b: xi,
                     ..case.fault()

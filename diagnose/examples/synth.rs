@@ -9,7 +9,8 @@ use std::path::PathBuf;
 
 use clap::Parser;
 use diagnose::synth::Case;
-use rotor_core::spec::{FaultPosition, Segment};
+use rotor_core::fault::FaultPosition;
+use rotor_core::spec::Segment;
 
 #[derive(Parser)]
 struct Args {

@@ -25,7 +25,8 @@
 //! the oracle's coefficient changes for a uniform 10 % loss of each segment.
 
 use nalgebra::{DMatrix, DVector};
-use rotor_core::spec::{FaultSpec, Segment};
+use rotor_core::fault::ShaftFault;
+use rotor_core::spec::Segment;
 use rotor_core::RotorSpec;
 use serde::Serialize;
 
@@ -165,7 +166,7 @@ impl Sensitivity {
                 rotor.discs[seg.index()].position_m,
                 rotor.discs[seg.index() + 1].position_m,
             );
-            let f = FaultSpec {
+            let f = ShaftFault {
                 segment: None,
                 position: None,
                 start_m: Some(a + 0.005),
@@ -189,7 +190,7 @@ impl Sensitivity {
     /// Oracle coefficient change of a given fault (the "true" change of a simulated run).
     pub fn fault_change(
         rotor: &RotorSpec,
-        fault: FaultSpec,
+        fault: ShaftFault,
         fs: &FeatureSpec,
         lags: usize,
         dt: f64,
@@ -226,7 +227,7 @@ impl Sensitivity {
     }
 }
 
-fn oracle_rotor(rotor: &RotorSpec, fault: Option<FaultSpec>) -> RotorSpec {
+fn oracle_rotor(rotor: &RotorSpec, fault: Option<ShaftFault>) -> RotorSpec {
     let mut s = rotor.clone();
     for e in &mut s.shaft.elements_per_segment {
         *e = (*e).max(3);

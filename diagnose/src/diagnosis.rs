@@ -35,6 +35,8 @@
 //! verdict names the disc, gives the mirrored location across it as the
 //! alternative, and halves the confidence.
 
+use rotor_core::fault::FaultPosition;
+use rotor_core::spec::Segment;
 use serde::Serialize;
 
 use crate::error::Result;
@@ -86,29 +88,10 @@ pub struct NetResult {
     pub alarm: bool,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Position {
-    NearLeft,
-    Centre,
-    NearRight,
-}
-
-impl Position {
-    pub fn name(self) -> &'static str {
-        match self {
-            Position::NearLeft => "near-left",
-            Position::Centre => "centre",
-            Position::NearRight => "near-right",
-        }
-    }
-}
-
 #[derive(Debug, Clone, Serialize)]
 pub struct Location {
-    /// 1..3 (s1..s3).
-    pub segment: usize,
-    pub position: Position,
+    pub segment: Segment,
+    pub position: FaultPosition,
     /// `d_l / (d_l + d_r)`.
     pub left_share: f64,
     /// `d_l + d_r` (relative excesses over the typical healthy MSDs).
@@ -118,43 +101,41 @@ pub struct Location {
 impl Location {
     /// The disc the fault is next to (1..4), if not central.
     pub fn near_disc(&self) -> Option<usize> {
+        let s = self.segment.index() + 1;
         match self.position {
-            Position::NearLeft => Some(self.segment),
-            Position::NearRight => Some(self.segment + 1),
-            Position::Centre => None,
+            FaultPosition::NearLeft => Some(s),
+            FaultPosition::NearRight => Some(s + 1),
+            FaultPosition::Centre => None,
         }
     }
 
     /// The same spot seen from the other side of an inner disc.
     pub fn mirrored(&self) -> Option<Location> {
-        match (self.position, self.near_disc()) {
-            (Position::NearLeft, Some(d)) if d >= 2 => Some(Location {
-                segment: d - 1,
-                position: Position::NearRight,
-                left_share: 1.0 - self.left_share,
-                score: self.score,
-            }),
-            (Position::NearRight, Some(d)) if d <= 3 => Some(Location {
-                segment: d,
-                position: Position::NearLeft,
-                left_share: 1.0 - self.left_share,
-                score: self.score,
-            }),
-            _ => None,
-        }
+        let (segment, position) = match (self.position, self.near_disc()) {
+            (FaultPosition::NearLeft, Some(d)) if d >= 2 => (d - 2, FaultPosition::NearRight),
+            (FaultPosition::NearRight, Some(d)) if d <= 3 => (d - 1, FaultPosition::NearLeft),
+            _ => return None,
+        };
+        Some(Location {
+            segment: Segment::ALL[segment],
+            position,
+            left_share: 1.0 - self.left_share,
+            score: self.score,
+        })
     }
 
-    pub fn segment_name(&self) -> String {
-        format!("s{}", self.segment)
+    pub fn segment_name(&self) -> &'static str {
+        self.segment.name()
     }
 
-    /// E.g. `s2, near d2 (left disc)`.
+    /// E.g. `s2, near its left disc d2`.
     pub fn describe(&self) -> String {
-        let (l, r) = (self.segment, self.segment + 1);
+        let s = self.segment.index() + 1;
+        let (l, r) = (s, s + 1);
         match self.position {
-            Position::NearLeft => format!("s{}, near its left disc d{l}", self.segment),
-            Position::Centre => format!("s{}, centre (between d{l} and d{r})", self.segment),
-            Position::NearRight => format!("s{}, near its right disc d{r}", self.segment),
+            FaultPosition::NearLeft => format!("s{s}, near its left disc d{l}"),
+            FaultPosition::Centre => format!("s{s}, centre (between d{l} and d{r})"),
+            FaultPosition::NearRight => format!("s{s}, near its right disc d{r}"),
         }
     }
 }
@@ -228,14 +209,14 @@ fn locate(d: &[f64], pair: usize, near_share: f64) -> Location {
     let score = dl + dr;
     let left_share = if score > 0.0 { dl / score } else { 0.5 };
     let position = if left_share >= near_share {
-        Position::NearLeft
+        FaultPosition::NearLeft
     } else if left_share <= 1.0 - near_share {
-        Position::NearRight
+        FaultPosition::NearRight
     } else {
-        Position::Centre
+        FaultPosition::Centre
     };
     Location {
-        segment: pair + 1,
+        segment: Segment::ALL[pair],
         position,
         left_share,
         score,
@@ -273,14 +254,6 @@ pub fn bank_for(model: &Model) -> Result<Option<Bank>> {
     match &model.signature {
         Some(base) => Ok(Some(Bank::build(&base.rotor, &model.features, model.dt_s)?)),
         None => Ok(None),
-    }
-}
-
-fn position_named(name: &str) -> Position {
-    match name {
-        "near-left" => Position::NearLeft,
-        "near-right" => Position::NearRight,
-        _ => Position::Centre,
     }
 }
 
@@ -342,7 +315,11 @@ pub fn from_msds(
         .map(|n| (n.msd / n.healthy_msd - 1.0).max(0.0))
         .collect();
     let mut pairs: Vec<Location> = (0..nn - 1).map(|p| locate(&d, p, lo.near_share)).collect();
-    pairs.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.segment.cmp(&b.segment)));
+    pairs.sort_by(|a, b| {
+        b.score
+            .total_cmp(&a.score)
+            .then(a.segment.index().cmp(&b.segment.index()))
+    });
     let total: f64 = d.iter().sum();
     let best = pairs.remove(0);
     verdict.share = if total > 0.0 { best.score / total } else { 0.0 };
@@ -361,7 +338,7 @@ pub fn from_msds(
         if let Some(fit) = &verdict.model_fit {
             let as_location = |h: &signature::Hypothesis| Location {
                 segment: h.segment,
-                position: position_named(h.position),
+                position: h.position,
                 left_share: f64::NAN,
                 score: fit.misfit_healthy - h.misfit,
             };

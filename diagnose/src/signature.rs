@@ -31,9 +31,9 @@
 //! per feature, scales the covariance (never below 1).
 
 use nalgebra::{DMatrix, DVector};
-use rotor_core::controller::AXES;
 use rotor_core::correlation::{output_correlations, stationary_covariance};
-use rotor_core::spec::{FaultPosition, PaperCase, Segment};
+use rotor_core::fault::FaultPosition;
+use rotor_core::spec::{PaperCase, Segment};
 use rotor_core::{Model as FeModel, RotorAmbSystem, RotorSpec};
 use serde::{Deserialize, Serialize};
 
@@ -82,30 +82,6 @@ pub fn run_vector(spec: &FeatureSpec, run: &RunFeatures) -> Vec<f64> {
     v
 }
 
-/// Row of the closed-loop output matrix for a feature signal name.
-fn signal_row(name: &str, cl_c_disc: &DMatrix<f64>, n_plant: usize, n: usize) -> Option<Vec<f64>> {
-    let disc = |i: usize| cl_c_disc.row(i).iter().copied().collect::<Vec<f64>>();
-    if let Some(rest) = name.strip_prefix('d') {
-        let (num, q) = rest.split_once('_')?;
-        let d: usize = num.parse().ok().filter(|d| (1..=4).contains(d))?;
-        let base = match q {
-            "y" => 0,
-            "z" => 4,
-            "vy" => 8,
-            "vz" => 12,
-            _ => return None,
-        };
-        return Some(disc(base + d - 1));
-    }
-    let rest = name.strip_prefix("x_")?;
-    let (axis, k) = rest.rsplit_once('_')?;
-    let a = AXES.iter().position(|x| *x == axis)?;
-    let k: usize = k.parse().ok().filter(|k| (1..=6).contains(k))?;
-    let mut row = vec![0.0; n];
-    row[n_plant + 6 * a + k - 1] = 1.0;
-    Some(row)
-}
-
 /// The oracle's expected feature vector ([`run_vector`] order) of a rotor
 /// sampled every `dt` seconds.
 pub fn oracle_features(rotor: &RotorSpec, spec: &FeatureSpec, dt: f64) -> Result<Vec<f64>> {
@@ -126,19 +102,11 @@ fn oracle(
     // Eq. (21)
     let p = stationary_covariance(&cl.a, &q)?;
     let signals = spec.signals();
-    let n = cl.n_states();
-    let c_disc = cl.c_disc();
-    let mut c = DMatrix::zeros(signals.len(), n);
-    for (i, s) in signals.iter().enumerate() {
-        let row = signal_row(s, &c_disc, cl.plant.n_states(), n).ok_or_else(|| {
-            Error::Diagnosis(format!(
-                "model-based location: signal `{s}` has no counterpart in the rotor model"
-            ))
-        })?;
-        for (j, v) in row.into_iter().enumerate() {
-            c[(i, j)] = v;
-        }
-    }
+    let c = cl.output_matrix(&signals).map_err(|e| {
+        Error::Diagnosis(format!(
+            "model-based location: {e}: the rotor model has no counterpart"
+        ))
+    })?;
     let idx = |s: &str| {
         signals
             .iter()
@@ -388,8 +356,8 @@ impl Baseline {
 /// One explanation of a run's change.
 #[derive(Debug, Clone, Serialize)]
 pub struct Hypothesis {
-    pub segment: usize,
-    pub position: &'static str,
+    pub segment: Segment,
+    pub position: FaultPosition,
     /// Fitted multiple of the candidate's change (1 = the candidate's xi).
     pub scale: f64,
     /// Equivalent xi_s = xi_b of a 0.02 m zone.
@@ -447,8 +415,8 @@ pub fn fit_vector(bank: &Bank, base: &Baseline, x: &[f64], n: usize) -> Result<M
             let s = if b > 0.0 { (a / b).max(0.0) } else { 0.0 };
             let misfit = misfit_healthy - s * (2.0 * a - s * b);
             Hypothesis {
-                segment: c.segment.index() + 1,
-                position: c.position.name(),
+                segment: c.segment,
+                position: c.position,
                 scale: s,
                 xi: 1.0 / (1.0 + s * k_xi),
                 misfit,

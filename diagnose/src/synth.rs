@@ -9,7 +9,9 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use rotor_core::spec::{FaultPosition, FaultSpec, PaperCase, Segment};
+use rotor_core::fault::{FaultPosition, ShaftFault};
+use rotor_core::params::PlantParameters;
+use rotor_core::spec::{PaperCase, Segment};
 use rotor_core::stepper::Ordering;
 use rotor_core::{Model, RotorAmbSystem, RotorSpec};
 use serde_json::json;
@@ -72,7 +74,7 @@ impl Case {
         duration_s: f64,
     ) -> Case {
         let mut spec = PaperCase { segment, position }.apply(&RotorSpec::default());
-        spec.fault = Some(FaultSpec {
+        spec.fault = Some(ShaftFault {
             xi_s: xi,
             xi_b: xi,
             ..PaperCase { segment, position }.fault()
@@ -123,20 +125,8 @@ impl Case {
         w.write_all(line.as_bytes())
             .and_then(|()| w.flush())
             .map_err(|e| Error::io(&path, e))?;
-        let fault = spec
-            .fault
-            .as_ref()
-            .filter(|f| f.xi_s != 1.0 || f.xi_b != 1.0)
-            .map(|f| {
-                json!({
-                    "segment": f.segment.map(|s| s.name()),
-                    "position": f.position.map(|p| p.name()),
-                    "start_m": f.start_m,
-                    "length_m": f.length_m,
-                    "xi_s": f.xi_s,
-                    "xi_b": f.xi_b,
-                })
-            });
+        let params = PlantParameters::from_spec(&spec);
+        let faults = spec.true_faults()?;
         let side = json!({
             "complete": true,
             "name": self.name,
@@ -145,7 +135,9 @@ impl Case {
             "step_s": self.step_s,
             "decimation": self.decimation,
             "duration_s": self.duration_s,
-            "fault": fault,
+            "parameters": {"plant": params.to_json()},
+            "fault": faults.first(),
+            "faults": faults,
         });
         let sp = dir.join(format!("{}.json", self.name));
         std::fs::write(

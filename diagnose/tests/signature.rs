@@ -8,7 +8,8 @@
 use diagnose::corr::Estimator;
 use diagnose::features::{table3, FeatureSpec, Planes};
 use diagnose::signature::{fit_vector, oracle_features, Bank, Baseline};
-use rotor_core::spec::{FaultSpec, PaperCase};
+use rotor_core::fault::ShaftFault;
+use rotor_core::spec::PaperCase;
 use rotor_core::RotorSpec;
 
 const DT: f64 = 4e-4;
@@ -55,7 +56,7 @@ fn located(paper_mesh: bool) -> Vec<(PaperCase, f64, f64, f64, f64)> {
             } else {
                 (fine.clone(), fine.clone())
             };
-            s.fault = Some(FaultSpec {
+            s.fault = Some(ShaftFault {
                 xi_s: xi,
                 xi_b: xi,
                 ..case.fault()
@@ -69,7 +70,7 @@ fn located(paper_mesh: bool) -> Vec<(PaperCase, f64, f64, f64, f64)> {
             let best = &f.hypotheses[0];
             assert_eq!(
                 (best.segment, best.position),
-                (case.segment.index() + 1, case.position.name()),
+                (case.segment, case.position),
                 "{case} at xi {xi} (paper mesh: {paper_mesh}): best {best:?}"
             );
             out.push((case, xi, best.xi, best.misfit, f.misfit_healthy));

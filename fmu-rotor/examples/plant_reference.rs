@@ -28,7 +28,8 @@
 
 use std::io::Write;
 
-use rotor_core::spec::{FaultPosition, FaultSpec, Segment};
+use rotor_core::fault::{FaultPosition, ShaftFault};
+use rotor_core::spec::Segment;
 use rotor_core::stepper::Ordering;
 use rotor_core::{Model, RotorAmbSystem, RotorSpec};
 
@@ -111,7 +112,7 @@ fn main() {
             "s2-centre" => (Segment::S2, FaultPosition::Centre),
             _ => fail(format!("unsupported fault {f}")),
         };
-        spec.fault = Some(FaultSpec {
+        spec.fault = Some(ShaftFault {
             segment: Some(segment),
             position: Some(position),
             start_m: None,

@@ -230,17 +230,21 @@ fn cosimulation_of_both_fmus_equals_the_sampled_loop() {
 }
 
 fn run_plant(f: &Fmu, k0: u64, n: u64, h: f64) -> Vec<u64> {
-    let sensors: Vec<u32> = (0..4).map(|i| vr::BEARING + i).collect();
+    // The bearing probes and the disc outputs (d1..d4 y, z, vy, vz).
+    let sensors: Vec<u32> = (0..4)
+        .map(|i| vr::BEARING + i)
+        .chain((0..16).map(|k| vr::DISC + k))
+        .collect();
     let inputs: Vec<u32> = (0..4).map(|a| vr::CURRENT + a).collect();
     let mut out = Vec::new();
-    let mut y = [0.0; 4];
+    let mut y = [0.0; 20];
     for k in k0..k0 + n {
         let i = [1e-3 * (k as f64).sin(), 0.0, -1e-3, 2e-4];
         unsafe {
             assert_eq!(f2::fmi2SetReal(f.0, inputs.as_ptr(), 4, i.as_ptr()), OK);
             assert_eq!(f2::fmi2DoStep(f.0, k as f64 * h, h, 0), OK);
             assert_eq!(
-                f2::fmi2GetReal(f.0, sensors.as_ptr(), 4, y.as_mut_ptr()),
+                f2::fmi2GetReal(f.0, sensors.as_ptr(), 20, y.as_mut_ptr()),
                 OK
             );
         }
@@ -263,6 +267,10 @@ fn plant_state_restore_is_bit_identical() {
         );
         let sn = vr_of("sensor_noise_m2_s");
         assert_eq!(f2::fmi2SetReal(f.0, &sn, 1, &1e-14), OK);
+        // The disc outputs' measurement noise is drawn from the same stream
+        // and is part of the state too.
+        let dn = vr_of("disc_noise_m2_s");
+        assert_eq!(f2::fmi2SetReal(f.0, &dn, 1, &1e-15), OK);
         assert_eq!(f2::fmi2EnterInitializationMode(f.0), OK);
         assert_eq!(f2::fmi2ExitInitializationMode(f.0), OK);
     }

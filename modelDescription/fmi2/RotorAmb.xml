@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="RotorAmb" guid="{ba851200-0af4-bbd8-50a5-2597760f5e15}" description="Flexible rotor with four discs on two active magnetic bearings (Timoshenko FE, optional shaft damage, unbalance, white-noise forces): coil currents [A] in, disc and bearing-sensor displacements [m], velocities [m/s], speed out; exact step" generationTool="fmi-export 0.1.0" version="0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="RotorAmb" guid="{ab296ea7-4f71-e8ad-0022-3a96adc6104a}" description="Flexible rotor with four discs on two active magnetic bearings (Timoshenko FE, optional shaft damage, unbalance, white-noise forces): coil currents [A] in, disc and bearing-sensor displacements [m], velocities [m/s], speed out; exact step" generationTool="fmi-export 0.1.0" version="0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="RotorAmb" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="A">
@@ -46,6 +46,9 @@
     </Unit>
     <Unit name="m2.s">
       <BaseUnit m="2" s="1"/>
+    </Unit>
+    <Unit name="m2/s">
+      <BaseUnit m="2" s="-1"/>
     </Unit>
     <Unit name="m4">
       <BaseUnit m="4"/>
@@ -288,122 +291,140 @@
       <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
     <!-- index 55 -->
+    <ScalarVariable name="amb_fault_axis" valueReference="54" description="Bearing axis with a faulty actuator or probe: 0 none, 1 y1, 2 y4, 3 z1, 4 z4" causality="parameter" variability="fixed">
+      <Integer start="0" min="0" max="4"/>
+    </ScalarVariable>
+    <!-- index 56 -->
+    <ScalarVariable name="amb_fault_force_factor" valueReference="55" description="Actuator force per control current of the faulty axis relative to km_i, Eq. (3) (1: healthy; 0.9: a 10 % loss)" causality="parameter" variability="fixed">
+      <Real start="1" min="0" max="10"/>
+    </ScalarVariable>
+    <!-- index 57 -->
+    <ScalarVariable name="amb_fault_sensor_gain" valueReference="56" description="Probe gain of the faulty axis relative to nominal: its bearing output is gain x displacement + offset (1: healthy)" causality="parameter" variability="fixed">
+      <Real start="1" min="0" max="10"/>
+    </ScalarVariable>
+    <!-- index 58 -->
+    <ScalarVariable name="amb_fault_sensor_offset_m" valueReference="57" description="Probe zero error of the faulty axis: what it reads with the rotor centred (0: healthy)" causality="parameter" variability="fixed">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- index 59 -->
+    <ScalarVariable name="disc_noise_m2_s" valueReference="58" description="Two-sided intensity of white measurement noise on each disc displacement output d*_y, d*_z (a sample held over a step h has variance intensity / h; not seen by the controller); 0: none" causality="parameter" variability="fixed">
+      <Real unit="m2.s" start="0" min="0"/>
+    </ScalarVariable>
+    <!-- index 60 -->
+    <ScalarVariable name="disc_velocity_noise_m2_per_s" valueReference="59" description="Two-sided intensity of white measurement noise on each disc velocity output d*_vy, d*_vz (variance intensity / h per step); 0: none" causality="parameter" variability="fixed">
+      <Real unit="m2/s" start="0" min="0"/>
+    </ScalarVariable>
+    <!-- index 61 -->
     <ScalarVariable name="current_y1" valueReference="100" description="Control current of the y1 bearing coil (held constant over each step), Eq. (3)" causality="input" variability="continuous">
       <Real unit="A" start="0"/>
     </ScalarVariable>
-    <!-- index 56 -->
+    <!-- index 62 -->
     <ScalarVariable name="current_y4" valueReference="101" description="Control current of the y4 bearing coil (held constant over each step), Eq. (3)" causality="input" variability="continuous">
       <Real unit="A" start="0"/>
     </ScalarVariable>
-    <!-- index 57 -->
+    <!-- index 63 -->
     <ScalarVariable name="current_z1" valueReference="102" description="Control current of the z1 bearing coil (held constant over each step), Eq. (3)" causality="input" variability="continuous">
       <Real unit="A" start="0"/>
     </ScalarVariable>
-    <!-- index 58 -->
+    <!-- index 64 -->
     <ScalarVariable name="current_z4" valueReference="103" description="Control current of the z4 bearing coil (held constant over each step), Eq. (3)" causality="input" variability="continuous">
       <Real unit="A" start="0"/>
     </ScalarVariable>
-    <!-- index 59 -->
-    <ScalarVariable name="d1_y" valueReference="200" description="Displacement y of disc d1 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m"/>
-    </ScalarVariable>
-    <!-- index 60 -->
-    <ScalarVariable name="d1_z" valueReference="201" description="Displacement z of disc d1 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m"/>
-    </ScalarVariable>
-    <!-- index 61 -->
-    <ScalarVariable name="d1_vy" valueReference="202" description="Velocity dy/dt of disc d1 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m/s"/>
-    </ScalarVariable>
-    <!-- index 62 -->
-    <ScalarVariable name="d1_vz" valueReference="203" description="Velocity dz/dt of disc d1 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m/s"/>
-    </ScalarVariable>
-    <!-- index 63 -->
-    <ScalarVariable name="d2_y" valueReference="204" description="Displacement y of disc d2 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m"/>
-    </ScalarVariable>
-    <!-- index 64 -->
-    <ScalarVariable name="d2_z" valueReference="205" description="Displacement z of disc d2 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m"/>
-    </ScalarVariable>
     <!-- index 65 -->
-    <ScalarVariable name="d2_vy" valueReference="206" description="Velocity dy/dt of disc d2 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m/s"/>
+    <ScalarVariable name="d1_y" valueReference="200" description="Displacement y of disc d1, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 66 -->
-    <ScalarVariable name="d2_vz" valueReference="207" description="Velocity dz/dt of disc d2 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m/s"/>
+    <ScalarVariable name="d1_z" valueReference="201" description="Displacement z of disc d1, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 67 -->
-    <ScalarVariable name="d3_y" valueReference="208" description="Displacement y of disc d3 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m"/>
+    <ScalarVariable name="d1_vy" valueReference="202" description="Velocity dy/dt of disc d1, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 68 -->
-    <ScalarVariable name="d3_z" valueReference="209" description="Displacement z of disc d3 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m"/>
+    <ScalarVariable name="d1_vz" valueReference="203" description="Velocity dz/dt of disc d1, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 69 -->
-    <ScalarVariable name="d3_vy" valueReference="210" description="Velocity dy/dt of disc d3 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m/s"/>
+    <ScalarVariable name="d2_y" valueReference="204" description="Displacement y of disc d2, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 70 -->
-    <ScalarVariable name="d3_vz" valueReference="211" description="Velocity dz/dt of disc d3 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m/s"/>
+    <ScalarVariable name="d2_z" valueReference="205" description="Displacement z of disc d2, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 71 -->
-    <ScalarVariable name="d4_y" valueReference="212" description="Displacement y of disc d4 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m"/>
+    <ScalarVariable name="d2_vy" valueReference="206" description="Velocity dy/dt of disc d2, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 72 -->
-    <ScalarVariable name="d4_z" valueReference="213" description="Displacement z of disc d4 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m"/>
+    <ScalarVariable name="d2_vz" valueReference="207" description="Velocity dz/dt of disc d2, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 73 -->
-    <ScalarVariable name="d4_vy" valueReference="214" description="Velocity dy/dt of disc d4 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m/s"/>
+    <ScalarVariable name="d3_y" valueReference="208" description="Displacement y of disc d3, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 74 -->
-    <ScalarVariable name="d4_vz" valueReference="215" description="Velocity dz/dt of disc d4 (no sensor noise)" causality="output" variability="continuous">
-      <Real unit="m/s"/>
+    <ScalarVariable name="d3_z" valueReference="209" description="Displacement z of disc d3, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 75 -->
-    <ScalarVariable name="bearing_y1" valueReference="220" description="Bearing-sensor displacement y1: y of disc d1 plus sensor noise" causality="output" variability="continuous">
-      <Real unit="m"/>
+    <ScalarVariable name="d3_vy" valueReference="210" description="Velocity dy/dt of disc d3, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 76 -->
-    <ScalarVariable name="bearing_y4" valueReference="221" description="Bearing-sensor displacement y4: y of disc d4 plus sensor noise" causality="output" variability="continuous">
-      <Real unit="m"/>
+    <ScalarVariable name="d3_vz" valueReference="211" description="Velocity dz/dt of disc d3, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 77 -->
-    <ScalarVariable name="bearing_z1" valueReference="222" description="Bearing-sensor displacement z1: z of disc d1 plus sensor noise" causality="output" variability="continuous">
+    <ScalarVariable name="d4_y" valueReference="212" description="Displacement y of disc d4, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 78 -->
-    <ScalarVariable name="bearing_z4" valueReference="223" description="Bearing-sensor displacement z4: z of disc d4 plus sensor noise" causality="output" variability="continuous">
+    <ScalarVariable name="d4_z" valueReference="213" description="Displacement z of disc d4, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 79 -->
+    <ScalarVariable name="d4_vy" valueReference="214" description="Velocity dy/dt of disc d4, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 80 -->
+    <ScalarVariable name="d4_vz" valueReference="215" description="Velocity dz/dt of disc d4, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 81 -->
+    <ScalarVariable name="bearing_y1" valueReference="220" description="Bearing-sensor displacement y1: y of disc d1 plus sensor noise" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 82 -->
+    <ScalarVariable name="bearing_y4" valueReference="221" description="Bearing-sensor displacement y4: y of disc d4 plus sensor noise" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 83 -->
+    <ScalarVariable name="bearing_z1" valueReference="222" description="Bearing-sensor displacement z1: z of disc d1 plus sensor noise" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 84 -->
+    <ScalarVariable name="bearing_z4" valueReference="223" description="Bearing-sensor displacement z4: z of disc d4 plus sensor noise" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 85 -->
     <ScalarVariable name="shaft_speed" valueReference="230" description="Shaft spin speed (constant: speed_rad_s)" causality="output" variability="continuous">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <!-- index 80 -->
+    <!-- index 86 -->
     <ScalarVariable name="amb_km_z_n_m" valueReference="240" description="Displacement stiffness km_z = 4 Km ib^2 / g^3 of each bearing axis, Eq. (2); the rotor sees -km_z" causality="calculatedParameter" variability="fixed">
       <Real unit="N/m"/>
     </ScalarVariable>
-    <!-- index 81 -->
+    <!-- index 87 -->
     <ScalarVariable name="amb_km_i_n_a" valueReference="241" description="Current stiffness km_i = 4 Km ib / g^2 of each bearing axis, Eq. (2): f = km_z x - km_i i" causality="calculatedParameter" variability="fixed">
       <Real unit="N/A"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="59" dependencies=""/>
-      <Unknown index="60" dependencies=""/>
-      <Unknown index="61" dependencies=""/>
-      <Unknown index="62" dependencies=""/>
-      <Unknown index="63" dependencies=""/>
-      <Unknown index="64" dependencies=""/>
       <Unknown index="65" dependencies=""/>
       <Unknown index="66" dependencies=""/>
       <Unknown index="67" dependencies=""/>
@@ -419,14 +440,14 @@
       <Unknown index="77" dependencies=""/>
       <Unknown index="78" dependencies=""/>
       <Unknown index="79" dependencies=""/>
+      <Unknown index="80" dependencies=""/>
+      <Unknown index="81" dependencies=""/>
+      <Unknown index="82" dependencies=""/>
+      <Unknown index="83" dependencies=""/>
+      <Unknown index="84" dependencies=""/>
+      <Unknown index="85" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="59"/>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
       <Unknown index="65"/>
       <Unknown index="66"/>
       <Unknown index="67"/>
@@ -442,8 +463,14 @@
       <Unknown index="77"/>
       <Unknown index="78"/>
       <Unknown index="79"/>
-      <Unknown index="80" dependencies="39 40 41"/>
-      <Unknown index="81" dependencies="39 40 41"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
+      <Unknown index="86" dependencies="39 40 41"/>
+      <Unknown index="87" dependencies="39 40 41"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

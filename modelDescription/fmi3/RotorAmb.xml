@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="RotorAmb" instantiationToken="{ba851200-0af4-bbd8-50a5-2597760f5e15}" description="Flexible rotor with four discs on two active magnetic bearings (Timoshenko FE, optional shaft damage, unbalance, white-noise forces): coil currents [A] in, disc and bearing-sensor displacements [m], velocities [m/s], speed out; exact step" generationTool="fmi-export 0.1.0" version="0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="RotorAmb" instantiationToken="{ab296ea7-4f71-e8ad-0022-3a96adc6104a}" description="Flexible rotor with four discs on two active magnetic bearings (Timoshenko FE, optional shaft damage, unbalance, white-noise forces): coil currents [A] in, disc and bearing-sensor displacements [m], velocities [m/s], speed out; exact step" generationTool="fmi-export 0.1.0" version="0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="RotorAmb" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="A">
@@ -46,6 +46,9 @@
     </Unit>
     <Unit name="m2.s">
       <BaseUnit m="2" s="1"/>
+    </Unit>
+    <Unit name="m2/s">
+      <BaseUnit m="2" s="-1"/>
     </Unit>
     <Unit name="m4">
       <BaseUnit m="4"/>
@@ -125,26 +128,32 @@
     <UInt64 name="noise_seed" valueReference="51" description="Seed of the noise generator; its state is part of the FMU state" causality="parameter" variability="fixed" start="1"/>
     <Float64 name="sensor_noise_m2_s" valueReference="52" description="Two-sided intensity of the bearing-sensor noise; 0: none" causality="parameter" variability="fixed" unit="m2.s" start="0" min="0"/>
     <Int32 name="plant_model" valueReference="53" description="Mechanical model: 0 the finite-element model, Eq. (9)-(12); 1 the reduced 4-disc model of Fig. 4, Eq. (17)-(19)" causality="parameter" variability="fixed" start="0" min="0" max="1"/>
+    <Int32 name="amb_fault_axis" valueReference="54" description="Bearing axis with a faulty actuator or probe: 0 none, 1 y1, 2 y4, 3 z1, 4 z4" causality="parameter" variability="fixed" start="0" min="0" max="4"/>
+    <Float64 name="amb_fault_force_factor" valueReference="55" description="Actuator force per control current of the faulty axis relative to km_i, Eq. (3) (1: healthy; 0.9: a 10 % loss)" causality="parameter" variability="fixed" start="1" min="0" max="10"/>
+    <Float64 name="amb_fault_sensor_gain" valueReference="56" description="Probe gain of the faulty axis relative to nominal: its bearing output is gain x displacement + offset (1: healthy)" causality="parameter" variability="fixed" start="1" min="0" max="10"/>
+    <Float64 name="amb_fault_sensor_offset_m" valueReference="57" description="Probe zero error of the faulty axis: what it reads with the rotor centred (0: healthy)" causality="parameter" variability="fixed" unit="m" start="0"/>
+    <Float64 name="disc_noise_m2_s" valueReference="58" description="Two-sided intensity of white measurement noise on each disc displacement output d*_y, d*_z (a sample held over a step h has variance intensity / h; not seen by the controller); 0: none" causality="parameter" variability="fixed" unit="m2.s" start="0" min="0"/>
+    <Float64 name="disc_velocity_noise_m2_per_s" valueReference="59" description="Two-sided intensity of white measurement noise on each disc velocity output d*_vy, d*_vz (variance intensity / h per step); 0: none" causality="parameter" variability="fixed" unit="m2/s" start="0" min="0"/>
     <Float64 name="current_y1" valueReference="100" description="Control current of the y1 bearing coil (held constant over each step), Eq. (3)" causality="input" variability="continuous" unit="A" start="0"/>
     <Float64 name="current_y4" valueReference="101" description="Control current of the y4 bearing coil (held constant over each step), Eq. (3)" causality="input" variability="continuous" unit="A" start="0"/>
     <Float64 name="current_z1" valueReference="102" description="Control current of the z1 bearing coil (held constant over each step), Eq. (3)" causality="input" variability="continuous" unit="A" start="0"/>
     <Float64 name="current_z4" valueReference="103" description="Control current of the z4 bearing coil (held constant over each step), Eq. (3)" causality="input" variability="continuous" unit="A" start="0"/>
-    <Float64 name="d1_y" valueReference="200" description="Displacement y of disc d1 (no sensor noise)" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="d1_z" valueReference="201" description="Displacement z of disc d1 (no sensor noise)" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="d1_vy" valueReference="202" description="Velocity dy/dt of disc d1 (no sensor noise)" causality="output" variability="continuous" unit="m/s"/>
-    <Float64 name="d1_vz" valueReference="203" description="Velocity dz/dt of disc d1 (no sensor noise)" causality="output" variability="continuous" unit="m/s"/>
-    <Float64 name="d2_y" valueReference="204" description="Displacement y of disc d2 (no sensor noise)" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="d2_z" valueReference="205" description="Displacement z of disc d2 (no sensor noise)" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="d2_vy" valueReference="206" description="Velocity dy/dt of disc d2 (no sensor noise)" causality="output" variability="continuous" unit="m/s"/>
-    <Float64 name="d2_vz" valueReference="207" description="Velocity dz/dt of disc d2 (no sensor noise)" causality="output" variability="continuous" unit="m/s"/>
-    <Float64 name="d3_y" valueReference="208" description="Displacement y of disc d3 (no sensor noise)" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="d3_z" valueReference="209" description="Displacement z of disc d3 (no sensor noise)" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="d3_vy" valueReference="210" description="Velocity dy/dt of disc d3 (no sensor noise)" causality="output" variability="continuous" unit="m/s"/>
-    <Float64 name="d3_vz" valueReference="211" description="Velocity dz/dt of disc d3 (no sensor noise)" causality="output" variability="continuous" unit="m/s"/>
-    <Float64 name="d4_y" valueReference="212" description="Displacement y of disc d4 (no sensor noise)" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="d4_z" valueReference="213" description="Displacement z of disc d4 (no sensor noise)" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="d4_vy" valueReference="214" description="Velocity dy/dt of disc d4 (no sensor noise)" causality="output" variability="continuous" unit="m/s"/>
-    <Float64 name="d4_vz" valueReference="215" description="Velocity dz/dt of disc d4 (no sensor noise)" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="d1_y" valueReference="200" description="Displacement y of disc d1, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="d1_z" valueReference="201" description="Displacement z of disc d1, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="d1_vy" valueReference="202" description="Velocity dy/dt of disc d1, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="d1_vz" valueReference="203" description="Velocity dz/dt of disc d1, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="d2_y" valueReference="204" description="Displacement y of disc d2, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="d2_z" valueReference="205" description="Displacement z of disc d2, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="d2_vy" valueReference="206" description="Velocity dy/dt of disc d2, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="d2_vz" valueReference="207" description="Velocity dz/dt of disc d2, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="d3_y" valueReference="208" description="Displacement y of disc d3, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="d3_z" valueReference="209" description="Displacement z of disc d3, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="d3_vy" valueReference="210" description="Velocity dy/dt of disc d3, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="d3_vz" valueReference="211" description="Velocity dz/dt of disc d3, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="d4_y" valueReference="212" description="Displacement y of disc d4, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="d4_z" valueReference="213" description="Displacement z of disc d4, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="d4_vy" valueReference="214" description="Velocity dy/dt of disc d4, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="d4_vz" valueReference="215" description="Velocity dz/dt of disc d4, plus its measurement noise (disc_noise_m2_s, disc_velocity_noise_m2_per_s; default none)" causality="output" variability="continuous" unit="m/s"/>
     <Float64 name="bearing_y1" valueReference="220" description="Bearing-sensor displacement y1: y of disc d1 plus sensor noise" causality="output" variability="continuous" unit="m"/>
     <Float64 name="bearing_y4" valueReference="221" description="Bearing-sensor displacement y4: y of disc d4 plus sensor noise" causality="output" variability="continuous" unit="m"/>
     <Float64 name="bearing_z1" valueReference="222" description="Bearing-sensor displacement z1: z of disc d1 plus sensor noise" causality="output" variability="continuous" unit="m"/>

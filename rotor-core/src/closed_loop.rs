@@ -11,6 +11,7 @@
 use crate::amb::AmbSpec;
 use crate::controller::ControllerStateSpace;
 use crate::error::{Result, RotorError};
+use crate::fault::AxisCondition;
 use nalgebra::{Complex, DMatrix};
 
 /// Second-order mechanical model `M q'' + (C + Ω G) q' + K q = f` (Eq. 9)
@@ -121,15 +122,25 @@ pub struct Plant {
     pub b_current: DMatrix<f64>,
     /// Disc forces -> state derivative (2n x 8).
     pub b_force: DMatrix<f64>,
-    /// State -> bearing sensor displacements (4 x 2n).
+    /// State -> bearing probe outputs (4 x 2n), probe gains included.
     pub c_sensor: DMatrix<f64>,
     /// State -> disc displacements and velocities (16 x 2n).
     pub c_disc: DMatrix<f64>,
+    /// Probe zero errors \[m\] added to the bearing outputs (y1, y4, z1, z4).
+    pub sensor_offset_m: [f64; 4],
     pub speed_rad_s: f64,
 }
 
 impl Plant {
-    pub fn new(mech: &Mechanical, amb: &AmbSpec, speed_rad_s: f64) -> Result<Plant> {
+    /// The plant of `mech` on the AMBs `amb`, each axis in the condition
+    /// `axes` (its actuator's force per ampere and its probe's gain and
+    /// offset; [`AxisCondition::NOMINAL`] for a healthy bearing).
+    pub fn new(
+        mech: &Mechanical,
+        amb: &AmbSpec,
+        axes: &[AxisCondition; 4],
+        speed_rad_s: f64,
+    ) -> Result<Plant> {
         let n = mech.n_dof();
         let kz = amb.displacement_stiffness();
         let ki = amb.current_stiffness();
@@ -150,7 +161,8 @@ impl Plant {
         a.view_mut((n, n), (n, n)).copy_from(&(-(&minv * &damp)));
         let mut b_current = DMatrix::zeros(2 * n, 4);
         for (col, &d) in mech.bearing_dofs.iter().enumerate() {
-            // Eq. (3): f = -km_i i_c at the bearing DOF.
+            // Eq. (3): f = -km_i i_c at the bearing DOF (km_i of this axis' actuator).
+            let ki = ki * axes[col].force_factor;
             for r in 0..n {
                 b_current[(n + r, col)] = -ki * minv[(r, d)];
             }
@@ -163,7 +175,7 @@ impl Plant {
         }
         let mut c_sensor = DMatrix::zeros(4, 2 * n);
         for (row, &d) in mech.bearing_dofs.iter().enumerate() {
-            c_sensor[(row, d)] = 1.0;
+            c_sensor[(row, d)] = axes[row].sensor_gain;
         }
         let mut c_disc = DMatrix::zeros(16, 2 * n);
         for disc in 0..4 {
@@ -179,6 +191,7 @@ impl Plant {
             b_force,
             c_sensor,
             c_disc,
+            sensor_offset_m: axes.map(|c| c.sensor_offset_m),
             speed_rad_s,
         })
     }
@@ -292,5 +305,69 @@ impl ClosedLoop {
         let mut out = DMatrix::zeros(c.nrows(), self.n_states());
         out.view_mut((0, 0), (c.nrows(), c.ncols())).copy_from(c);
         out
+    }
+}
+
+/// A named output of the closed loop, as the FMUs name it: `d2_y`, `d3_vz`
+/// (disc displacement or velocity) or `x_y1_3` (controller state 3 of axis
+/// y1). The one decoder of the output layout documented at the top of this
+/// module.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LoopSignal {
+    /// Disc `disc` (1..4), row `quantity` of the disc outputs: 0 y, 1 z, 2 vy, 3 vz.
+    Disc { disc: usize, quantity: usize },
+    /// State `k` (1..6) of the controller of `axis` (0..3: y1, y4, z1, z4).
+    Controller { axis: usize, k: usize },
+}
+
+impl LoopSignal {
+    const QUANTITIES: [&'static str; 4] = ["y", "z", "vy", "vz"];
+
+    pub fn parse(name: &str) -> Option<LoopSignal> {
+        if let Some(rest) = name.strip_prefix('d') {
+            let (num, q) = rest.split_once('_')?;
+            let disc: usize = num.parse().ok().filter(|d| (1..=4).contains(d))?;
+            let quantity = Self::QUANTITIES.iter().position(|x| *x == q)?;
+            return Some(LoopSignal::Disc { disc, quantity });
+        }
+        let (axis, k) = name.strip_prefix("x_")?.rsplit_once('_')?;
+        let axis = crate::controller::AXES.iter().position(|x| *x == axis)?;
+        let k: usize = k.parse().ok().filter(|k| (1..=6).contains(k))?;
+        Some(LoopSignal::Controller { axis, k })
+    }
+
+    /// Whether it is a measured quantity of the rotor (a probe or recorder
+    /// adds noise to it), not a controller state computed in the controller.
+    pub fn is_measurement(self) -> bool {
+        matches!(self, LoopSignal::Disc { .. })
+    }
+}
+
+impl ClosedLoop {
+    /// Rows of the closed-loop state for the named outputs ([`LoopSignal`]).
+    pub fn output_matrix(&self, names: &[String]) -> Result<DMatrix<f64>> {
+        let n = self.n_states();
+        let np = self.plant.n_states();
+        let mut c = DMatrix::zeros(names.len(), n);
+        for (i, name) in names.iter().enumerate() {
+            match LoopSignal::parse(name) {
+                Some(LoopSignal::Disc { disc, quantity }) => {
+                    // disc outputs: y_d1..y_d4, z_d1..z_d4, vy_d1.., vz_d1..
+                    let row = 4 * quantity + disc - 1;
+                    for j in 0..np {
+                        c[(i, j)] = self.plant.c_disc[(row, j)];
+                    }
+                }
+                Some(LoopSignal::Controller { axis, k }) => c[(i, np + 6 * axis + k - 1)] = 1.0,
+                None => {
+                    return Err(RotorError::invalid(
+                        "signal",
+                        name,
+                        "is not an output of the closed loop (d<1..4>_<y|z|vy|vz> or x_<y1|y4|z1|z4>_<1..6>)",
+                    ))
+                }
+            }
+        }
+        Ok(c)
     }
 }

@@ -223,6 +223,71 @@ fn check_step(h: f64) -> Result<()> {
     Ok(())
 }
 
+/// `||M h||` beyond which a step is refused: the exact step's matrix
+/// exponential (scaling and squaring, which forms `(M h)^6`) and the Van
+/// Loan integral would overflow, and [`expm`] then never ends (found by
+/// fuzzing the FMUs with `h = 1e308`). Far above any meaningful step: the
+/// largest entries of the rotor's `A` are ~1e9 1/s.
+pub const MAX_EXPONENT_NORM: f64 = 1e30;
+
+/// Largest absolute entry; infinite if any entry is not finite.
+fn max_abs<'a>(m: impl IntoIterator<Item = &'a f64>) -> f64 {
+    m.into_iter().fold(0.0f64, |a, &x| {
+        if x.is_finite() {
+            a.max(x.abs())
+        } else {
+            f64::INFINITY
+        }
+    })
+}
+
+fn limit(scale: f64) -> f64 {
+    if scale.is_finite() {
+        MAX_EXPONENT_NORM / scale
+    } else {
+        0.0
+    }
+}
+
+/// The largest `h` [s] the plant's exact step ([`plant_step`]) can take:
+/// the block matrix of [`ExactStep::new`] (state matrix, input, oscillator
+/// and noise-intensity blocks) times `h` stays below [`MAX_EXPONENT_NORM`]
+/// in a crude norm (dimension times largest entry). 0 when the matrices
+/// are not finite: then no step is possible.
+pub fn plant_step_limit(plant: &Plant, unbalance: &[Unbalance; 4], noise: &NoiseSpec) -> f64 {
+    let speed = plant.speed_rad_s.abs();
+    let b_force = max_abs(plant.b_force.as_slice());
+    let unbalance = max_abs(unbalance.iter().map(|u| &u.mass_eccentricity_kg_m)) * speed * speed;
+    let entries = [
+        max_abs(plant.a.as_slice()),
+        max_abs(plant.b_current.as_slice()),
+        b_force * unbalance,
+        speed,
+        8.0 * b_force * b_force * noise.force_intensity_n2_s.abs(),
+    ];
+    limit(entries.iter().fold(0.0f64, |a, &x| a.max(x)) * (plant.a.nrows() + 6) as f64)
+}
+
+/// The largest `h` [s] the controller's zero-order hold ([`ControllerStep`])
+/// can take: `[A B] h` below [`MAX_EXPONENT_NORM`] in the same crude norm.
+pub fn controller_step_limit(ctrl: &ControllerStateSpace) -> f64 {
+    limit(max_abs(ctrl.a.iter().chain(ctrl.b.iter())) * (ctrl.a.nrows() + ctrl.b.ncols()) as f64)
+}
+
+/// Refuses a step `h` above `limit` (from [`plant_step_limit`] or
+/// [`controller_step_limit`]); `what` names the model.
+pub fn check_step_limit(h: f64, limit: f64, what: &str) -> Result<()> {
+    check_step(h)?;
+    if h > limit {
+        return Err(RotorError::invalid(
+            "step size h",
+            h,
+            format!("is too large for the exact step of this {what} (the matrix exponential of A h would overflow); at most {limit:e} s"),
+        ));
+    }
+    Ok(())
+}
+
 /// Noise intensities of the excitation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NoiseSpec {
@@ -232,6 +297,10 @@ pub struct NoiseSpec {
     /// the step `h` has variance `intensity / h` (what an ideal
     /// anti-aliasing filter plus sampler delivers).
     pub sensor_intensity_m2_s: f64,
+    /// Two-sided intensities of white measurement noise on the disc
+    /// displacement \[m^2 s\] and velocity \[m^2/s\] outputs (not in the loop).
+    pub disc_intensity_m2_s: f64,
+    pub disc_velocity_intensity_m2_per_s: f64,
 }
 
 /// Plant disturbance intensity matrix `B_f W B_f^T`.
@@ -336,6 +405,8 @@ mod tests {
         let noise = NoiseSpec {
             force_intensity_n2_s: sys.spec.noise.intensity_n2_s,
             sensor_intensity_m2_s: 0.0,
+            disc_intensity_m2_s: 0.0,
+            disc_velocity_intensity_m2_per_s: 0.0,
         };
         let plant = sys
             .plant(Model::Full, sys.spec.operation.speed_rad_s)

@@ -19,18 +19,21 @@
 
 pub mod amb;
 pub mod analysis;
+pub mod bearing;
 pub mod closed_loop;
 pub mod controller;
 pub mod correlation;
 pub mod discrete;
 pub mod error;
+pub mod fault;
 pub mod fe;
 pub mod linalg;
 pub mod margins;
+pub mod params;
 pub mod spec;
 pub mod stepper;
 pub mod system;
 
 pub use error::{Result, RotorError};
 pub use spec::RotorSpec;
-pub use system::{Model, RotorAmbSystem};
+pub use system::{Model, RotorAmbSystem, StateModel};

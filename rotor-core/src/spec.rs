@@ -12,8 +12,10 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 pub use crate::amb::AmbSpec;
+pub use crate::bearing::Bearings;
 pub use crate::controller::ControllerSpec;
 use crate::error::{Result, RotorError};
+use crate::fault::{AmbFault, ShaftFault};
 
 mod paper;
 mod validate;
@@ -28,10 +30,15 @@ pub struct RotorSpec {
     /// Exactly four discs d1..d4, by increasing position.
     pub discs: Vec<DiscSpec>,
     pub damping: DampingSpec,
-    /// A shaft fault (Eq. 13-14); `None` is the healthy rotor.
+    /// A shaft fault (Eq. 13-14); `None`: the shaft is healthy.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub fault: Option<FaultSpec>,
+    pub fault: Option<ShaftFault>,
+    /// What holds the rotor at d1 and d4 (default: the AMBs and controller below).
+    pub bearings: Bearings,
     pub amb: AmbSpec,
+    /// A fault of one AMB axis (actuator or probe); `None`: the AMBs are healthy.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amb_fault: Option<AmbFault>,
     pub controller: ControllerSpec,
     pub operation: OperationSpec,
     pub unbalance: UnbalanceSpec,
@@ -114,51 +121,6 @@ impl Segment {
     }
 }
 
-/// Where a damage zone sits inside its segment.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum FaultPosition {
-    /// Starts at the segment's left disc.
-    NearLeft,
-    /// Centred in the segment.
-    #[serde(alias = "center")]
-    Centre,
-    /// Ends at the segment's right disc.
-    NearRight,
-}
-
-impl FaultPosition {
-    pub const ALL: [FaultPosition; 3] = [
-        FaultPosition::NearLeft,
-        FaultPosition::Centre,
-        FaultPosition::NearRight,
-    ];
-
-    pub fn name(self) -> &'static str {
-        ["near-left", "centre", "near-right"][self as usize]
-    }
-}
-
-/// A damaged zone of the shaft (Eq. 13-14), placed either by `segment` +
-/// `position` or by its absolute start `start_m`. Severity fields have no
-/// defaults: a fault must say how bad it is.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FaultSpec {
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub segment: Option<Segment>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub position: Option<FaultPosition>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub start_m: Option<f64>,
-    /// Damage length L_d \[m\].
-    pub length_m: f64,
-    /// Shear-area factor xi_s in (0, 1].
-    pub xi_s: f64,
-    /// Second-moment factor xi_b in (0, 1].
-    pub xi_b: f64,
-}
-
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct OperationSpec {
@@ -179,8 +141,18 @@ pub struct NoiseSpec {
     /// Two-sided white-noise force intensity W per disc axis \[N^2 s\].
     pub intensity_n2_s: f64,
     pub seed: u64,
-    /// Two-sided sensor-noise intensity \[m^2 s\].
+    /// Two-sided sensor-noise intensity \[m^2 s\] of the bearing probes
+    /// (inside the loop: the controller sees it).
     pub sensor_noise_m2_s: f64,
+    /// Two-sided intensity of white measurement noise on each disc
+    /// displacement output \[m^2 s\] (outside the loop: what a probe or a
+    /// data recorder adds to the record). A sample held over the step `h`
+    /// has variance `intensity / h`.
+    #[serde(default)]
+    pub disc_noise_m2_s: f64,
+    /// The same for each disc velocity output \[(m/s)^2 s = m^2/s\].
+    #[serde(default)]
+    pub disc_velocity_noise_m2_per_s: f64,
 }
 
 impl Default for RotorSpec {
@@ -202,7 +174,9 @@ impl Default for RotorSpec {
             ],
             damping: DampingSpec::default(),
             fault: None,
+            bearings: Bearings::default(),
             amb: AmbSpec::default(),
+            amb_fault: None,
             controller: ControllerSpec::default(),
             operation: OperationSpec::default(),
             unbalance: UnbalanceSpec::default(),
@@ -260,6 +234,8 @@ impl Default for NoiseSpec {
             intensity_n2_s: 1e-5,
             seed: 1,
             sensor_noise_m2_s: 0.0,
+            disc_noise_m2_s: 0.0,
+            disc_velocity_noise_m2_per_s: 0.0,
         }
     }
 }
@@ -298,15 +274,13 @@ impl RotorSpec {
         toml::to_string(self).expect("a RotorSpec always serializes")
     }
 
-    /// The same rotor and mesh with the fault's severity set to xi = 1: the
-    /// healthy reference that shares the faulty run's mesh (and so its state
-    /// vector). Without a fault, a plain copy.
+    /// The same rotor and mesh with the shaft fault's severity set to xi = 1
+    /// and the AMBs nominal: the healthy reference that shares the faulty
+    /// run's mesh (and so its state vector). Without a fault, a plain copy.
     pub fn healthy_twin(&self) -> RotorSpec {
         let mut s = self.clone();
-        if let Some(f) = s.fault.as_mut() {
-            f.xi_s = 1.0;
-            f.xi_b = 1.0;
-        }
+        s.fault = s.fault.as_ref().map(ShaftFault::healed);
+        s.amb_fault = None;
         s
     }
 }

@@ -8,7 +8,9 @@ mod kernel;
 
 use crate::closed_loop::Plant;
 use crate::controller::ControllerStateSpace;
-use crate::discrete::{plant_step, ControllerStep, NoiseSpec, Unbalance};
+use crate::discrete::{
+    controller_step_limit, plant_step, plant_step_limit, ControllerStep, NoiseSpec, Unbalance,
+};
 use crate::error::{Result, RotorError};
 use kernel::{AxisOutputMatrix, AxisStepMatrix, OutputMatrix, PageBuf, StepMatrix};
 use nalgebra::DMatrix;
@@ -85,20 +87,23 @@ pub struct PlantState {
     pub x: Vec<f64>,
     pub currents_a: [f64; 4],
     pub sensor_noise_m: [f64; 4],
+    /// Measurement noise on the 16 disc outputs (zero when there is none).
+    pub disc_noise: [f64; 16],
     pub rng: RngState,
 }
 
 impl PlantState {
     /// Little-endian byte image (FMU state serialization): `n: u64`, `x`,
-    /// currents, sensor noise, the RNG's 32-byte state.
+    /// currents, sensor noise, disc noise, the RNG's 32-byte state.
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(8 * (self.x.len() + 9) + 32);
+        let mut out = Vec::with_capacity(8 * (self.x.len() + 25) + 32);
         out.extend_from_slice(&(self.x.len() as u64).to_le_bytes());
         for v in self
             .x
             .iter()
             .chain(&self.currents_a)
             .chain(&self.sensor_noise_m)
+            .chain(&self.disc_noise)
         {
             out.extend_from_slice(&v.to_le_bytes());
         }
@@ -116,15 +121,16 @@ impl PlantState {
             )
         };
         let n = u64::from_le_bytes(b.get(..8).ok_or_else(bad)?.try_into().unwrap()) as usize;
-        if n > 1 << 20 || b.len() != 8 + 8 * (n + 8) + 32 {
+        if n > 1 << 20 || b.len() != 8 + 8 * (n + 24) + 32 {
             return Err(bad());
         }
         let f = |i: usize| f64::from_le_bytes(b[8 + 8 * i..16 + 8 * i].try_into().unwrap());
-        let o = 8 + 8 * (n + 8);
+        let o = 8 + 8 * (n + 24);
         Ok(PlantState {
             x: (0..n).map(f).collect(),
             currents_a: std::array::from_fn(|k| f(n + k)),
             sensor_noise_m: std::array::from_fn(|k| f(n + 4 + k)),
+            disc_noise: std::array::from_fn(|k| f(n + 8 + k)),
             rng: RngState {
                 words: b[o..o + 32].try_into().unwrap(),
             },
@@ -159,6 +165,10 @@ pub struct PlantStepper {
     sensor_clean_m: [f64; 4],
     currents_a: [f64; 4],
     sensor_noise_m: [f64; 4],
+    /// Measurement noise of the 16 disc outputs, drawn only when the disc
+    /// noise intensities are not zero (so the noise stream of a run without
+    /// it is the one it always was).
+    disc_noise: [f64; 16],
     rng: NoiseRng,
 }
 
@@ -182,12 +192,19 @@ impl PlantStepper {
             sensor_clean_m: [0.0; 4],
             currents_a: [0.0; 4],
             sensor_noise_m: [0.0; 4],
+            disc_noise: [0.0; 16],
             rng: NoiseRng::seed_from_u64(seed),
         }
     }
 
     pub fn plant(&self) -> &Plant {
         &self.plant
+    }
+
+    /// The largest step [s] this plant's exact step can take
+    /// ([`crate::discrete::plant_step_limit`]; 0: none).
+    pub fn max_step_s(&self) -> f64 {
+        plant_step_limit(&self.plant, &self.unbalance, &self.noise)
     }
 
     fn n(&self) -> usize {
@@ -235,6 +252,17 @@ impl PlantStepper {
             let e: f64 = self.rng.sample(StandardNormal);
             *v = sd * e;
         }
+        let (dy, dv) = (
+            self.noise.disc_intensity_m2_s,
+            self.noise.disc_velocity_intensity_m2_per_s,
+        );
+        if dy != 0.0 || dv != 0.0 {
+            let (sy, sv) = ((dy / h).sqrt(), (dv / h).sqrt());
+            for (k, v) in self.disc_noise.iter_mut().enumerate() {
+                let e: f64 = self.rng.sample(StandardNormal);
+                *v = if k < 8 { sy } else { sv } * e;
+            }
+        }
         self.update_outputs();
         if !self.next_x.iter().all(|v| v.is_finite()) {
             return Err(RotorError::Numerical(format!(
@@ -249,15 +277,34 @@ impl PlantStepper {
         self.sensor.mul(&self.z[..n], &mut self.sensor_clean_m);
     }
 
-    /// Bearing sensor displacements [m] (y1, y4, z1, z4), sensor noise included.
+    /// Bearing probe outputs [m] (y1, y4, z1, z4): gain x displacement +
+    /// sensor noise + offset.
     pub fn sensor_m(&self) -> [f64; 4] {
-        std::array::from_fn(|k| self.sensor_clean_m[k] + self.sensor_noise_m[k])
+        let o = &self.plant.sensor_offset_m;
+        // The offset only where there is one: a healthy probe's output is
+        // the sum it always was, bit for bit.
+        std::array::from_fn(|k| {
+            let y = self.sensor_clean_m[k] + self.sensor_noise_m[k];
+            if o[k] != 0.0 {
+                y + o[k]
+            } else {
+                y
+            }
+        })
     }
 
-    /// `y_d1..y_d4, z_d1..z_d4` [m], then their velocities [m/s].
+    /// `y_d1..y_d4, z_d1..z_d4` [m], then their velocities [m/s], with
+    /// their measurement noise if any.
     pub fn disc_signals(&self) -> [f64; 16] {
         let mut y = [0.0; 16];
         self.disc.mul(&self.z[..self.n()], &mut y);
+        if self.noise.disc_intensity_m2_s != 0.0
+            || self.noise.disc_velocity_intensity_m2_per_s != 0.0
+        {
+            for (v, e) in y.iter_mut().zip(&self.disc_noise) {
+                *v += e;
+            }
+        }
         y
     }
 
@@ -266,6 +313,7 @@ impl PlantStepper {
             x: self.z[..self.n()].to_vec(),
             currents_a: self.currents_a,
             sensor_noise_m: self.sensor_noise_m,
+            disc_noise: self.disc_noise,
             rng: rng_state(&self.rng),
         }
     }
@@ -282,6 +330,7 @@ impl PlantStepper {
         self.z[..n].copy_from_slice(&s.x);
         self.currents_a = s.currents_a;
         self.sensor_noise_m = s.sensor_noise_m;
+        self.disc_noise = s.disc_noise;
         self.rng = rng_from(&s.rng);
         self.update_outputs();
         Ok(())
@@ -321,6 +370,12 @@ impl ControllerStepper {
 
     fn n(&self) -> usize {
         self.next_x.len()
+    }
+
+    /// The largest step [s] the controller's exact step can take
+    /// ([`crate::discrete::controller_step_limit`]; 0: none).
+    pub fn max_step_s(&self) -> f64 {
+        controller_step_limit(&self.ctrl)
     }
 
     /// Bearing displacements [m], order y1, y4, z1, z4.

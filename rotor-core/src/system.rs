@@ -2,11 +2,12 @@
 //! FMUs, the master and `diagnose` use to get consistent matrices.
 
 use crate::amb::AmbSpec;
+use crate::bearing::Bearings;
 use crate::closed_loop::{ClosedLoop, Mechanical, Plant};
 use crate::controller::{ControllerStateSpace, TransferFunction6};
-use crate::discrete::{NoiseSpec, Unbalance};
-use crate::error::{Result, RotorError};
-use crate::fe::{dof, Dof, Rotor};
+use crate::discrete::{check_step_limit, NoiseSpec, Unbalance};
+use crate::error::Result;
+use crate::fe::{dof, Dof, Mesh, Rotor};
 use crate::spec::RotorSpec;
 use crate::stepper::{ControllerStepper, Ordering, PlantStepper, SampledLoop};
 use nalgebra::DMatrix;
@@ -31,57 +32,26 @@ pub struct RotorAmbSystem {
 
 impl RotorAmbSystem {
     /// Validates the file, meshes and assembles the rotor, builds the
-    /// controller and refuses a closed loop that is unstable at the
-    /// operating speed.
+    /// controller and, on AMBs, refuses a closed loop that is unstable at
+    /// the operating speed.
     pub fn from_spec(spec: &RotorSpec) -> Result<RotorAmbSystem> {
         let system = RotorAmbSystem::without_loop_check(spec)?;
-        system
-            .closed_loop(Model::Full, spec.operation.speed_rad_s)?
-            .check_stable()?;
+        if spec.bearings == Bearings::Amb {
+            system
+                .closed_loop(Model::Full, spec.operation.speed_rad_s)?
+                .check_stable()?;
+        }
         Ok(system)
     }
 
     /// Everything [`Self::from_spec`] does except the closed-loop stability
-    /// check: for analyses that replace the AMBs (linear bearings) or study
-    /// an unstable loop on purpose.
+    /// check: for the plant alone (whose loop depends on another FMU's
+    /// controller) or an unstable loop studied on purpose. The file is
+    /// validated once and meshed once.
     pub fn without_loop_check(spec: &RotorSpec) -> Result<RotorAmbSystem> {
-        spec.validate()?;
-        spec.amb.validate("amb")?;
+        spec.validate_fields()?;
         let transfer_function = spec.controller.transfer_function()?;
-        let speed = spec.operation.speed_rad_s;
-        if !(speed.is_finite() && speed >= 0.0) {
-            return Err(RotorError::invalid(
-                "operation.speed_rad_s",
-                speed,
-                "must be finite and >= 0",
-            ));
-        }
-        for (name, v) in [
-            ("noise.intensity_n2_s", spec.noise.intensity_n2_s),
-            ("noise.sensor_noise_m2_s", spec.noise.sensor_noise_m2_s),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(RotorError::invalid(name, v, "must be finite and >= 0"));
-            }
-        }
-        for d in 0..4 {
-            for (name, v) in [
-                (
-                    "mass_eccentricity_kg_m",
-                    spec.unbalance.mass_eccentricity_kg_m[d],
-                ),
-                ("phase_rad", spec.unbalance.phase_rad[d]),
-            ] {
-                if !v.is_finite() || (name == "mass_eccentricity_kg_m" && v < 0.0) {
-                    return Err(RotorError::invalid(
-                        format!("unbalance.{name}[{d}]"),
-                        v,
-                        "must be finite (and >= 0 for the mass eccentricity)",
-                    ));
-                }
-            }
-        }
-        let rotor = Rotor::from_spec(spec)?;
+        let rotor = Rotor::from_mesh(spec, Mesh::build(spec)?);
         let mats = rotor.assemble();
         let discs = rotor.disc_nodes();
         let bearings = rotor.bearing_nodes();
@@ -159,7 +129,12 @@ impl RotorAmbSystem {
     }
 
     pub fn plant(&self, model: Model, speed_rad_s: f64) -> Result<Plant> {
-        Plant::new(&self.mechanical(model)?, &self.spec.amb, speed_rad_s)
+        Plant::new(
+            &self.mechanical(model)?,
+            &self.spec.amb,
+            &self.spec.axis_conditions(),
+            speed_rad_s,
+        )
     }
 
     pub fn controller(&self) -> ControllerStateSpace {
@@ -189,6 +164,8 @@ impl RotorAmbSystem {
         NoiseSpec {
             force_intensity_n2_s: self.spec.noise.intensity_n2_s,
             sensor_intensity_m2_s: self.spec.noise.sensor_noise_m2_s,
+            disc_intensity_m2_s: self.spec.noise.disc_noise_m2_s,
+            disc_velocity_intensity_m2_per_s: self.spec.noise.disc_velocity_noise_m2_per_s,
         }
     }
 
@@ -207,13 +184,67 @@ impl RotorAmbSystem {
         ))
     }
 
-    /// The sampled-data loop with communication step `h` [s].
+    /// The sampled-data loop with communication step `h` [s], refused
+    /// (naming the bound) when the exact steps cannot take it.
     pub fn sampled_loop(&self, model: Model, ordering: Ordering, h: f64) -> Result<SampledLoop> {
-        Ok(SampledLoop::new(
-            self.plant_stepper(model)?,
-            ControllerStepper::new(self.controller()),
-            ordering,
-            h,
-        ))
+        let plant = self.plant_stepper(model)?;
+        let controller = ControllerStepper::new(self.controller());
+        check_step_limit(h, plant.max_step_s(), "plant")?;
+        check_step_limit(h, controller.max_step_s(), "controller")?;
+        Ok(SampledLoop::new(plant, controller, ordering, h))
     }
+
+    /// The state model of the rotor at `speed` \[rad/s\] on the bearings
+    /// of the rotor file ([`Bearings`]).
+    pub fn state_model(&self, model: Model, speed: f64) -> Result<StateModel> {
+        match self.spec.bearings {
+            Bearings::Amb => {
+                let cl = self.closed_loop(model, speed)?;
+                let n_mech = cl.plant.n_states();
+                Ok(StateModel {
+                    speed,
+                    n_mech,
+                    n_dof: n_mech / 2,
+                    b_force: cl.b_force.clone(),
+                    c_disc: cl.c_disc(),
+                    a: cl.a,
+                })
+            }
+            Bearings::Linear {
+                stiffness_n_m,
+                damping_n_s_m,
+            } => {
+                let mech = self.mechanical(model)?;
+                let a =
+                    mech.state_matrix_with_linear_bearings(stiffness_n_m, damping_n_s_m, speed)?;
+                // Same state [q; q'] as the AMB plant, so its input/output maps apply.
+                let plant = self.plant(model, speed)?;
+                Ok(StateModel {
+                    speed,
+                    n_mech: a.nrows(),
+                    n_dof: mech.n_dof(),
+                    b_force: plant.b_force,
+                    c_disc: plant.c_disc,
+                    a,
+                })
+            }
+        }
+    }
+}
+
+/// A state matrix and what its states are: the rotor on its bearings at one
+/// speed, whatever the bearings are.
+#[derive(Debug, Clone)]
+pub struct StateModel {
+    pub a: DMatrix<f64>,
+    /// Leading mechanical states `[q; q']`.
+    pub n_mech: usize,
+    /// Displacement DOFs `q`.
+    pub n_dof: usize,
+    /// Spin speed \[rad/s\].
+    pub speed: f64,
+    /// Disc forces -> state derivative (8 columns, `y_d1, z_d1, ..., z_d4`).
+    pub b_force: DMatrix<f64>,
+    /// State -> disc displacements and velocities (16 rows).
+    pub c_disc: DMatrix<f64>,
 }

@@ -4,8 +4,9 @@
 //! tip rotation = P int (L-x) / EI(x) dx, with E xi_b I and xi_s kGA in the zone.
 
 use nalgebra::{DMatrix, DVector};
+use rotor_core::fault::ShaftFault;
 use rotor_core::fe::{dof, Dof, Rotor};
-use rotor_core::spec::{FaultSpec, PaperCase, RotorSpec};
+use rotor_core::spec::{PaperCase, RotorSpec};
 
 /// Clamped at node 0, load `p` on DOF `load` of the last node: returns the
 /// full displacement vector.
@@ -85,7 +86,7 @@ fn damaged_cantilever_is_exact() {
     // A zone anywhere (start_m), strong and unequal damage, refined mesh.
     let mut spec = RotorSpec::default();
     spec.shaft.elements_per_segment = [4, 5, 4];
-    spec.fault = Some(FaultSpec {
+    spec.fault = Some(ShaftFault {
         segment: None,
         position: None,
         start_m: Some(0.2137),
@@ -105,7 +106,7 @@ fn shear_term_matters_for_the_damaged_zone() {
     // xi_s alone (xi_b = 1) still changes the deflection, by exactly the
     // shear term (1/xi_s - 1) L_d / kGA.
     let mut spec = RotorSpec {
-        fault: Some(FaultSpec {
+        fault: Some(ShaftFault {
             segment: None,
             position: None,
             start_m: Some(0.05),

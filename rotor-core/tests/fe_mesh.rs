@@ -1,8 +1,9 @@
 //! The mesher: the default 6-node mesh, the paper's nine 6-node meshes with
 //! the disc nodes the paper gives per case, refinement and free positions.
 
+use rotor_core::fault::{FaultPosition, ShaftFault};
 use rotor_core::fe::{Damage, Rotor, ShaftPart};
-use rotor_core::spec::{FaultPosition, FaultSpec, PaperCase, RotorSpec, Segment};
+use rotor_core::spec::{PaperCase, RotorSpec, Segment};
 
 fn close(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
@@ -107,7 +108,7 @@ fn paper_meshes_put_the_discs_where_the_paper_says() {
 fn refined_mesh_and_absolute_fault_position() {
     let mut spec = RotorSpec::default();
     spec.shaft.elements_per_segment = [2, 5, 3];
-    spec.fault = Some(FaultSpec {
+    spec.fault = Some(ShaftFault {
         segment: Some(Segment::S2),
         position: Some(FaultPosition::Centre),
         start_m: None,
@@ -131,7 +132,7 @@ fn refined_mesh_and_absolute_fault_position() {
 
     // Absolute start, unequal healthy parts: 3 elements go 2 + 1 (longer part first).
     spec.shaft.elements_per_segment = [1, 4, 1];
-    spec.fault = Some(FaultSpec {
+    spec.fault = Some(ShaftFault {
         segment: None,
         position: None,
         start_m: Some(0.26),
@@ -152,7 +153,7 @@ fn refined_mesh_and_absolute_fault_position() {
     assert_eq!(r.element_parts()[3], ShaftPart::Segment(Segment::S2));
 
     // A zone ending at a disc to within rounding snaps onto it (no sliver).
-    spec.fault = Some(FaultSpec {
+    spec.fault = Some(ShaftFault {
         segment: None,
         position: None,
         start_m: Some(0.28 + 1e-13),

@@ -1,7 +1,8 @@
 //! The rotor file: the shipped default, round trips, and every kind of bad
 //! input refused with the dotted field and its value.
 
-use rotor_core::spec::{FaultPosition, FaultSpec, RotorSpec, Segment};
+use rotor_core::fault::{FaultPosition, ShaftFault};
+use rotor_core::spec::{RotorSpec, Segment};
 use rotor_core::RotorError;
 
 fn default_path() -> std::path::PathBuf {
@@ -27,7 +28,7 @@ fn shipped_default_is_the_default() {
 #[test]
 fn round_trip_and_partial_files() {
     let mut spec = RotorSpec {
-        fault: Some(FaultSpec {
+        fault: Some(ShaftFault {
             segment: Some(Segment::S3),
             position: Some(FaultPosition::NearRight),
             start_m: None,
@@ -125,8 +126,8 @@ fn with(f: impl FnOnce(&mut RotorSpec)) -> RotorSpec {
     s
 }
 
-fn fault_at(start_m: f64, length_m: f64) -> Option<FaultSpec> {
-    Some(FaultSpec {
+fn fault_at(start_m: f64, length_m: f64) -> Option<ShaftFault> {
+    Some(ShaftFault {
         segment: None,
         position: None,
         start_m: Some(start_m),
@@ -348,7 +349,7 @@ fn bad_inputs_name_field_and_value() {
     // A fault in s1 needs room: the default [1, 3, 1] has one element there.
     expect_invalid(
         &with(|s| {
-            s.fault = Some(FaultSpec {
+            s.fault = Some(ShaftFault {
                 segment: Some(Segment::S1),
                 position: Some(FaultPosition::Centre),
                 start_m: None,
@@ -364,7 +365,7 @@ fn bad_inputs_name_field_and_value() {
     let near_left = |n: usize| {
         with(|s| {
             s.shaft.elements_per_segment[0] = n;
-            s.fault = Some(FaultSpec {
+            s.fault = Some(ShaftFault {
                 segment: Some(Segment::S1),
                 position: Some(FaultPosition::NearLeft),
                 start_m: None,

@@ -220,6 +220,8 @@ fn sampled_loop_matrix_is_one_noise_free_step_of_the_stepper() {
     let quiet = NoiseSpec {
         force_intensity_n2_s: 0.0,
         sensor_intensity_m2_s: 0.0,
+        disc_intensity_m2_s: 0.0,
+        disc_velocity_intensity_m2_per_s: 0.0,
     };
     let plant = sys.plant(Model::Full, 315.0).unwrap();
     let ctrl = sys.controller();

@@ -83,8 +83,30 @@ def test_sidecar_names_the_true_fault(tmp_path, version):
                         plant={"fault_segment": 2, "fault_position": 3, "fault_xi_s": 0.7, "fault_xi_b": 0.7, "fault_length_m": 0.02})
     _cosim.run("run", f, "--out", tmp_path)
     side = json.loads((tmp_path / "f.json").read_text())
-    assert side["fault"] == {"segment": "s2", "position": "near-right", "start_m": None, "length_m": 0.02, "xi_s": 0.7, "xi_b": 0.7}
+    fault = side["fault"]
+    assert {k: fault[k] for k in ("kind", "segment", "position", "placed_by", "length_m", "xi_s", "xi_b")} == \
+        {"kind": "shaft", "segment": "s2", "position": "near-right", "placed_by": "paper", "length_m": 0.02, "xi_s": 0.7, "xi_b": 0.7}
+    # near-right of s2 = [0.28, 0.30] m on the default rotor (d3 at 0.30 m).
+    assert fault["start_m"] == pytest.approx(0.28, abs=1e-12) and fault["centre_m"] == pytest.approx(0.29, abs=1e-12)
+    assert side["faults"] == [fault]
     key = "guid" if version == 2 else "instantiation_token"
     assert side["fmus"]["controller"][key].startswith("{")
     topics, _, _, _ = _cosim.read_mcap(tmp_path / "f.mcap")
     assert len(topics["/plant"][0]) == 11
+
+
+def test_sidecar_places_a_fault_given_by_its_start_and_an_amb_fault(tmp_path):
+    """A zone placed by fault_start_m gets its segment and nearest paper place
+    (it was reported as healthy before); an AMB fault is a second true fault."""
+    f = _cosim.scenario(tmp_path / "g.toml", 2, name="g", duration_s=0.001, format="csv",
+                        plant={"fault_segment": 1, "fault_position": 0, "fault_start_m": 0.2, "fault_length_m": 0.03,
+                               "fault_xi_s": 0.8, "fault_xi_b": 0.8, "shaft_elements_s2": 3,
+                               "amb_fault_axis": 3, "amb_fault_sensor_gain": 1.05})
+    _cosim.run("run", f, "--out", tmp_path)
+    side = json.loads((tmp_path / "g.json").read_text())
+    shaft, bearing = side["faults"]
+    # [0.20, 0.23] m lies in s2 = [0.15, 0.30]; its centre 0.215 is nearest the centre place (0.225).
+    assert (shaft["kind"], shaft["segment"], shaft["position"], shaft["placed_by"]) == ("shaft", "s2", "centre", "start")
+    assert shaft["start_m"] == 0.2 and shaft["length_m"] == 0.03 and shaft["xi_b"] == 0.8
+    assert bearing == {"kind": "bearing", "axis": "z1", "force_factor": 1.0, "sensor_gain": 1.05, "sensor_offset_m": 0.0}
+    assert side["fault"] == shaft and side["fault_error"] is None

@@ -137,7 +137,7 @@ impl Fmu {
                 "{what}: cannot open ({e}); build the FMUs with `cargo xtask fmu`"
             ))
         })?;
-        let digest = crate::output::sidecar::fnv1a64(&archive);
+        let digest = crate::digest::fnv1a64(&archive);
         let dir = tempfile::Builder::new()
             .prefix("cosim-fmu-")
             .tempdir()

@@ -7,8 +7,11 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use rotor_core::fault::TrueFault;
+use rotor_core::params::PlantParameters;
 use serde_json::{json, Value};
 
+use crate::digest::fnv1a64;
 use crate::error::{output_io, Result};
 use crate::fmu::Fmu;
 use crate::master::Parameters;
@@ -30,32 +33,32 @@ pub fn output_paths(dir: &Path, case: &Case) -> Vec<PathBuf> {
     v
 }
 
-/// The fault the plant really has, from its parameter values after
-/// initialisation (RotorAmb's `fault_*` variables); None if healthy.
-pub fn true_fault(plant: &BTreeMap<String, Value>) -> Value {
-    let num = |k: &str| plant.get(k).and_then(Value::as_f64);
-    let segment = num("fault_segment").unwrap_or(0.0) as i64;
-    let (xi_s, xi_b) = (
-        num("fault_xi_s").unwrap_or(1.0),
-        num("fault_xi_b").unwrap_or(1.0),
-    );
-    if segment == 0 || (xi_s == 1.0 && xi_b == 1.0) {
-        return Value::Null;
+/// The faults the plant really has, decoded from its parameter values after
+/// initialisation by the plant's own encoding (`rotor_core::params`): a zone
+/// placed by its start gets its segment and nearest paper position too.
+/// Empty when healthy; an error when the values do not decode (a plant
+/// other than RotorAmb, or one the FMU itself refused).
+pub fn true_faults(plant: &BTreeMap<String, Value>) -> std::result::Result<Vec<TrueFault>, String> {
+    let map: serde_json::Map<String, Value> =
+        plant.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
+    PlantParameters::from_json(&map)
+        .and_then(|p| p.rotor_spec())
+        .and_then(|s| s.true_faults())
+        .map_err(|e| e.to_string())
+}
+
+/// The sidecar's `fault` (the first fault, or null), `faults` (all of them)
+/// and, when they cannot be decoded, `fault_error`.
+fn fault_fields(plant: Option<&BTreeMap<String, Value>>) -> (Value, Value, Value) {
+    match plant.map(true_faults) {
+        None => (Value::Null, json!([]), Value::Null),
+        Some(Ok(f)) => (
+            f.first().map_or(Value::Null, |x| json!(x)),
+            json!(f),
+            Value::Null,
+        ),
+        Some(Err(e)) => (Value::Null, json!([]), json!(e)),
     }
-    let position = match num("fault_position").unwrap_or(0.0) as i64 {
-        1 => "near-left",
-        2 => "centre",
-        3 => "near-right",
-        _ => "by-start",
-    };
-    json!({
-        "segment": if position == "by-start" { Value::Null } else { json!(format!("s{segment}")) },
-        "position": position,
-        "start_m": if position == "by-start" { json!(num("fault_start_m")) } else { Value::Null },
-        "length_m": num("fault_length_m"),
-        "xi_s": xi_s,
-        "xi_b": xi_b,
-    })
 }
 
 fn fmu_info(f: &Fmu) -> Value {
@@ -74,15 +77,6 @@ fn fmu_info(f: &Fmu) -> Value {
     })
 }
 
-/// FNV-1a (64 bit) of `bytes`, as 16 hex digits.
-pub fn fnv1a64(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("{h:016x}")
-}
-
 /// FNV-1a of the scenario's compact JSON: compared as a string, so a
 /// float that parses back one ulp off cannot make a finished case rerun.
 pub fn fingerprint(case: &Case) -> String {
@@ -96,6 +90,7 @@ pub fn describe(
     columns: &[String],
     params: Option<&Parameters>,
 ) -> Value {
+    let (fault, faults, fault_error) = fault_fields(params.map(|p| &p[Role::Plant.index()]));
     json!({
         "complete": false,
         "name": case.name,
@@ -105,7 +100,9 @@ pub fn describe(
         "seed": case.seed,
         "fmus": {"plant": fmu_info(fmus[0]), "controller": fmu_info(fmus[1])},
         "parameters": params.map(|p| json!({"plant": p[Role::Plant.index()], "controller": p[Role::Controller.index()]})),
-        "fault": params.map(|p| true_fault(&p[Role::Plant.index()])).unwrap_or(Value::Null),
+        "fault": fault,
+        "faults": faults,
+        "fault_error": fault_error,
         "columns": columns,
         "outputs": {
             "csv": case.format.csv().then(|| format!("{}.csv", case.name)),

@@ -103,22 +103,9 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         let change: Vec<f64> = k.iter().zip(&k_mean).map(|(a, b)| a - b).collect();
         let rel = |i: usize| change[i] / k_mean[i].abs();
         let fit = sens.as_ref().map(|s| s.fit(&change, &k_sd));
-        let truth = match (run.true_fault(), &rotor, &sens) {
+        let truth = match (run.true_fault().and_then(|t| t.shaft()), &rotor, &sens) {
             (Some(tf), Some(r), Some(s)) => {
-                let fault = rotor_core::spec::FaultSpec {
-                    segment: tf
-                        .segment
-                        .as_deref()
-                        .and_then(|v| serde_json::from_value(json!(v)).ok()),
-                    position: tf
-                        .position
-                        .as_deref()
-                        .and_then(|v| serde_json::from_value(json!(v)).ok()),
-                    start_m: tf.start_m,
-                    length_m: tf.length_m.unwrap_or(0.02),
-                    xi_s: tf.xi_s.unwrap_or(1.0),
-                    xi_b: tf.xi_b.unwrap_or(1.0),
-                };
+                let fault = tf.fault();
                 Some(
                     s.fit(
                         &Sensitivity::fault_change(r, fault, &spec, args.lags, dt)?,
@@ -164,7 +151,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             "segment_loss_se": fit.map(|(_, se)| se),
             "largest_loss_segment": largest.map(|s| format!("s{s}")),
             "true_segment_loss": truth,
-            "true_fault": run.true_fault().map(|t| json!({"segment": t.segment, "position": t.position, "xi_b": t.xi_b, "length_m": t.length_m})),
+            "true_fault": run.true_fault(),
         }));
     }
     if args.json {

@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
+use rotor_core::fault::TrueFault;
 use serde_json::{json, Value};
 
 use crate::common::{check_svg_path, emit, emit_json};
@@ -78,15 +79,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         }
         text.push_str(&format!("\nverdict: {}\n", v.summary()));
         if let Some(t) = run.true_fault() {
-            let num = |v: Option<f64>| v.map_or("-".to_string(), |x| x.to_string());
-            text.push_str(&format!(
-                "sidecar: true fault {} {} (xi_s {}, xi_b {}, L_d {} m)\n",
-                t.segment.as_deref().unwrap_or("-"),
-                t.position.as_deref().unwrap_or("-"),
-                num(t.xi_s),
-                num(t.xi_b),
-                num(t.length_m)
-            ));
+            text.push_str(&format!("sidecar: true fault {}\n", describe_truth(t)));
         } else if run.known_healthy() == Some(true) {
             text.push_str("sidecar: healthy\n");
         }
@@ -140,7 +133,7 @@ pub fn model_fit_table(fit: &crate::signature::ModelFit) -> Table {
     ]);
     for h in &fit.hypotheses {
         t.row(vec![
-            format!("s{} {}", h.segment, h.position),
+            format!("{} {}", h.segment.name(), h.position.name()),
             f(h.misfit, 1),
             f(h.misfit - fit.misfit_healthy, 1),
             f(h.probability, 3),
@@ -183,7 +176,7 @@ pub fn verdict_json(run: &Run, v: &Verdict) -> Value {
         },
         "model_fit": v.model_fit,
         "false_alarm": v.false_alarm,
-        "true_fault": run.true_fault().map(|t| json!({"segment": t.segment, "position": t.position, "xi_s": t.xi_s, "xi_b": t.xi_b, "length_m": t.length_m})),
+        "true_fault": run.true_fault(),
     })
 }
 
@@ -286,4 +279,27 @@ pub fn draw(path: &Path, name: &str, v: &Verdict) -> Result<()> {
         .map_err(&pe)?;
     root.present().map_err(&pe)?;
     Ok(())
+}
+
+/// A true fault in one line: where, and how bad.
+pub fn describe_truth(t: &TrueFault) -> String {
+    match t {
+        TrueFault::Shaft(s) => format!(
+            "{} (zone {:.4}-{:.4} m, centre {:.4} m; xi_s {}, xi_b {}, L_d {} m)",
+            t.describe(),
+            s.start_m,
+            s.start_m + s.length_m,
+            s.centre_m,
+            s.xi_s,
+            s.xi_b,
+            s.length_m
+        ),
+        TrueFault::Bearing(b) => format!(
+            "{} (actuator force factor {}, probe gain {}, probe offset {} m)",
+            t.describe(),
+            b.force_factor,
+            b.sensor_gain,
+            b.sensor_offset_m
+        ),
+    }
 }

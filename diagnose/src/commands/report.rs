@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use rotor_core::fault::{FaultPosition, ShaftTruth, TrueFault};
 use serde_json::{json, Value};
 
 use crate::common::{emit, emit_json};
@@ -75,13 +76,13 @@ struct CaseResult {
     trained: bool,
 }
 
-/// The disc (1..4) a sidecar fault is next to, if not central.
-fn true_near_disc(segment: Option<&str>, position: Option<&str>) -> Option<usize> {
-    let s: usize = segment?.strip_prefix('s')?.parse().ok()?;
-    match position? {
-        "near-left" => Some(s),
-        "near-right" => Some(s + 1),
-        _ => None,
+/// The disc (1..4) a true shaft fault is next to, if not central.
+fn true_near_disc(t: &ShaftTruth) -> Option<usize> {
+    let s = t.segment?.index() + 1;
+    match t.position? {
+        FaultPosition::NearLeft => Some(s),
+        FaultPosition::NearRight => Some(s + 1),
+        FaultPosition::Centre => None,
     }
 }
 
@@ -215,13 +216,19 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             .iter()
             .map(|c| {
                 let msd: serde_json::Map<String, Value> = c.verdict.networks.iter().map(|n| (n.name.clone(), json!(n.msd))).collect();
+                let truth = c.run.true_fault();
+                let shaft = truth.and_then(|t| t.shaft());
                 json!({
                     "name": c.run.name,
-                    "true_segment": c.run.true_fault().and_then(|t| t.segment.clone()),
+                    "true_kind": truth.map(|t| t.kind()),
+                    "true_segment": shaft.and_then(|t| t.segment),
+                    "true_position": shaft.and_then(|t| t.position),
+                    "true_start_m": shaft.map(|t| t.start_m),
+                    "true_length_m": shaft.map(|t| t.length_m),
+                    "true_xi_b": shaft.map(|t| t.xi_b),
+                    "true_axis": truth.and_then(|t| t.bearing()).map(|b| b.axis),
                     "verdict_segment": c.verdict.location.as_ref().map(|l| l.segment_name()),
                     "position": c.verdict.location.as_ref().map(|l| l.position.name()),
-                    "true_position": c.run.true_fault().and_then(|t| t.position.clone()),
-                    "true_xi_b": c.run.true_fault().and_then(|t| t.xi_b),
                     "xi_estimate": c.verdict.model_fit.as_ref().filter(|_| c.verdict.faulty).map(|m| m.hypotheses[0].xi),
                     "method": c.verdict.method,
                     "msd_rule_segment": c.verdict.msd_location.as_ref().map(|l| l.segment_name()),
@@ -257,12 +264,13 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let (mut hits, mut faulty, mut seg_ok, mut disc_ok, mut false_alarms, mut healthy_tests) =
         (0, 0, 0, 0, 0, 0);
     for c in &results {
-        let truth = c.run.true_fault().map(|t| {
-            format!(
+        let truth = c.run.true_fault().map(|t| match t.shaft() {
+            Some(s) => format!(
                 "{} {}",
-                t.segment.as_deref().unwrap_or("?"),
-                t.position.as_deref().unwrap_or("?")
-            )
+                s.segment.map_or("?", |x| x.name()),
+                s.position.map_or("?", |x| x.name())
+            ),
+            None => t.describe(),
         });
         let verdict = c
             .verdict
@@ -308,13 +316,18 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
                 .map(|n| format!("{}{}", f(n.msd, 4), if n.alarm { "*" } else { " " })),
         );
         let mark = match (c.run.true_fault(), &c.verdict.location) {
-            (Some(t), Some(l)) => {
+            (Some(TrueFault::Bearing(_)), Some(_)) => {
                 faulty += 1;
                 hits += 1;
-                let true_disc = true_near_disc(t.segment.as_deref(), t.position.as_deref());
-                if t.segment.as_deref() == Some(l.segment_name().as_str()) {
+                "bearing fault named a shaft fault"
+            }
+            (Some(TrueFault::Shaft(t)), Some(l)) => {
+                faulty += 1;
+                hits += 1;
+                let true_disc = true_near_disc(t);
+                if t.segment == Some(l.segment) {
                     seg_ok += 1;
-                    if t.position.as_deref() == Some(l.position.name()) {
+                    if t.position == Some(l.position) {
                         "ok"
                     } else {
                         "segment ok"

@@ -63,8 +63,8 @@ pub fn healthy_runs(paths: &[PathBuf]) -> Result<(Vec<Run>, Vec<String>)> {
                     return Err(Error::data(
                         &r.path,
                         format!(
-                            "not healthy: its sidecar says fault {:?} at {:?}",
-                            f.segment, f.position
+                            "not healthy: its sidecar says {}",
+                            crate::commands::detect::describe_truth(f)
                         ),
                     ));
                 }

@@ -13,7 +13,8 @@ pub mod sidecar;
 use std::path::{Path, PathBuf};
 
 pub use columns::ColumnMap;
-pub use sidecar::{Sidecar, TrueFault};
+pub use rotor_core::fault::TrueFault;
+pub use sidecar::Sidecar;
 
 use crate::error::{Error, Result};
 
@@ -84,12 +85,12 @@ impl Run {
 
     /// The true fault from the sidecar; `None` when healthy or without a sidecar.
     pub fn true_fault(&self) -> Option<&TrueFault> {
-        self.sidecar.as_ref().and_then(|s| s.fault.as_ref())
+        self.sidecar.as_ref().and_then(Sidecar::fault)
     }
 
     /// Whether the sidecar says healthy (no sidecar: unknown).
     pub fn known_healthy(&self) -> Option<bool> {
-        self.sidecar.as_ref().map(|s| s.fault.is_none())
+        self.sidecar.as_ref().map(|s| s.faults.is_empty())
     }
 
     /// Streams the record's `signals` into `sink`.

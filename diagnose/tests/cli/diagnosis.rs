@@ -8,7 +8,8 @@ use std::sync::OnceLock;
 use diagnose::nn::{lm, Data, LmOptions, Mlp};
 use diagnose::synth::Case;
 use nalgebra::{DMatrix, DVector};
-use rotor_core::spec::{FaultPosition, Segment};
+use rotor_core::fault::FaultPosition;
+use rotor_core::spec::Segment;
 
 use crate::util::{json, run};
 

@@ -5,8 +5,8 @@ use crate::util::{refused, rotor_file, rotor_with};
 
 #[test]
 fn bad_rotor_files_exit_2_naming_file_field_and_value() {
-    use rotor_core::spec::FaultSpec;
-    let fault = |start: f64, len: f64, xi_s: f64| FaultSpec {
+    use rotor_core::fault::ShaftFault;
+    let fault = |start: f64, len: f64, xi_s: f64| ShaftFault {
         segment: None,
         position: None,
         start_m: Some(start),

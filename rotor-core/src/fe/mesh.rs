@@ -1,4 +1,4 @@
-//! The mesher (DESIGN-NOTES section 2): where the nodes go.
+//! The mesher: where the nodes go.
 //!
 //! "Hard" stations are the shaft ends, every disc and the two ends of the
 //! damage zone. The shaft splits at the discs into the segments s1..s3
@@ -61,7 +61,7 @@ pub struct Mesh {
 impl Mesh {
     /// Validates the spec and meshes it.
     pub fn from_spec(spec: &RotorSpec) -> Result<Mesh> {
-        spec.validate()?;
+        spec.validate_fields()?;
         Mesh::build(spec)
     }
 
@@ -69,7 +69,7 @@ impl Mesh {
     pub(crate) fn build(spec: &RotorSpec) -> Result<Mesh> {
         let length = spec.shaft.length_m;
         let x: Vec<f64> = spec.discs.iter().map(|d| d.position_m).collect();
-        let zone = damage_zone(spec)?;
+        let zone = spec.fault.as_ref().map(|f| f.zone(spec)).transpose()?;
         let mut parts = Vec::new();
         if x[0] > 0.0 {
             parts.push((
@@ -174,92 +174,4 @@ fn split_around_zone(
         pieces.push((*p, *q, m, false));
     }
     Ok(pieces)
-}
-
-/// The fault's zone `[start, end]` in absolute coordinates \[m\], snapped to
-/// a disc or shaft end closer than 1e-9 of the shaft length (so that
-/// "near-right" ends exactly at its disc and no sliver element appears).
-pub fn damage_zone(spec: &RotorSpec) -> Result<Option<(f64, f64)>> {
-    let Some(f) = &spec.fault else {
-        return Ok(None);
-    };
-    let length = spec.shaft.length_m;
-    let x: Vec<f64> = spec.discs.iter().map(|d| d.position_m).collect();
-    let (field, value, a, b) = match (f.segment, f.position, f.start_m) {
-        (Some(seg), Some(pos), None) => {
-            let (l, r) = (x[seg.index()], x[seg.index() + 1]);
-            let ls = r - l;
-            if f.length_m >= ls {
-                return Err(RotorError::invalid(
-                    "fault.length_m",
-                    f.length_m,
-                    format!("must be shorter than segment {} ({ls} m)", seg.name()),
-                ));
-            }
-            let (a, b) = match pos {
-                crate::spec::FaultPosition::NearLeft => (l, l + f.length_m),
-                crate::spec::FaultPosition::Centre => {
-                    (l + 0.5 * (ls - f.length_m), r - 0.5 * (ls - f.length_m))
-                }
-                crate::spec::FaultPosition::NearRight => (r - f.length_m, r),
-            };
-            ("fault.length_m", f.length_m, a, b)
-        }
-        (None, None, Some(s)) => ("fault.start_m", s, s, s + f.length_m),
-        _ => {
-            return Err(RotorError::invalid(
-                "fault",
-                "(no position)",
-                "give `segment` + `position` or `start_m`",
-            ))
-        }
-    };
-    let tol = 1e-9 * length;
-    let stations: Vec<f64> = std::iter::once(0.0)
-        .chain(x.iter().copied())
-        .chain(std::iter::once(length))
-        .collect();
-    let snap = |v: f64| {
-        stations
-            .iter()
-            .copied()
-            .find(|s| (s - v).abs() <= tol)
-            .unwrap_or(v)
-    };
-    let (a, b) = (snap(a), snap(b));
-    if a < 0.0 || b > length {
-        return Err(RotorError::invalid(
-            field,
-            value,
-            format!("damage zone [{a}, {b}] m is outside the shaft [0, {length}] m"),
-        ));
-    }
-    if let Some(d) = spec
-        .discs
-        .iter()
-        .find(|d| a < d.position_m && d.position_m < b)
-    {
-        return Err(RotorError::invalid(
-            field,
-            value,
-            format!(
-                "damage zone [{a}, {b}] m overlaps disc `{}` at {} m",
-                d.name, d.position_m
-            ),
-        ));
-    }
-    // The zone lies between two consecutive stations; it must not fill them.
-    let (lo, hi) = stations
-        .windows(2)
-        .map(|w| (w[0], w[1]))
-        .find(|&(p, q)| p <= a && b <= q)
-        .expect("zone between stations");
-    if a == lo && b == hi {
-        return Err(RotorError::invalid(
-            "fault.length_m",
-            f.length_m,
-            format!("damage zone fills the whole shaft part [{lo}, {hi}] m: it must be shorter"),
-        ));
-    }
-    Ok(Some((a, b)))
 }

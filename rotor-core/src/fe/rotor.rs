@@ -27,7 +27,11 @@ const BEARING_DISCS: [usize; 2] = [0, 3];
 impl Rotor {
     /// Validates the spec and meshes it.
     pub fn from_spec(spec: &RotorSpec) -> Result<Rotor> {
-        let mesh = Mesh::from_spec(spec)?;
+        Ok(Rotor::from_mesh(spec, Mesh::from_spec(spec)?))
+    }
+
+    /// The elements of a valid spec on its mesh.
+    pub fn from_mesh(spec: &RotorSpec, mesh: Mesh) -> Rotor {
         let section = section_of(&spec.shaft);
         let s = &spec.shaft;
         let material = Material::new(s.youngs_modulus_pa, s.poisson_ratio, s.density_kg_m3);
@@ -61,7 +65,7 @@ impl Rotor {
                 polar_inertia_kg_m2: d.polar_inertia_kg_m2,
             })
             .collect();
-        Ok(Rotor {
+        Rotor {
             nodes: mesh.nodes,
             elements,
             element_parts: mesh.element_parts,
@@ -69,7 +73,7 @@ impl Rotor {
             damping: spec.damping.clone(),
             damaged_element: mesh.damaged_element,
             damage_zone: mesh.damage_zone,
-        })
+        }
     }
 
     pub fn n_nodes(&self) -> usize {

@@ -4,8 +4,9 @@
 use std::fmt;
 use std::str::FromStr;
 
-use super::{FaultPosition, FaultSpec, RotorSpec, Segment};
+use super::{RotorSpec, Segment};
 use crate::error::{Result, RotorError};
+use crate::fault::{FaultPosition, ShaftFault};
 
 /// One of the paper's cases, e.g. `paper-s2-centre` (Fig. 6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -37,15 +38,8 @@ impl PaperCase {
     }
 
     /// The paper's fault for this case.
-    pub fn fault(&self) -> FaultSpec {
-        FaultSpec {
-            segment: Some(self.segment),
-            position: Some(self.position),
-            start_m: None,
-            length_m: Self::DAMAGE_LENGTH_M,
-            xi_s: Self::XI,
-            xi_b: Self::XI,
-        }
+    pub fn fault(&self) -> ShaftFault {
+        ShaftFault::paper(self.segment, self.position, Self::DAMAGE_LENGTH_M, Self::XI)
     }
 
     /// `base` with this case's fault and the paper's mesh for it.
@@ -86,11 +80,7 @@ impl FromStr for PaperCase {
             .iter()
             .find(|s| s.name() == seg)
             .ok_or_else(bad)?;
-        let pos = if pos == "center" { "centre" } else { pos };
-        let position = *FaultPosition::ALL
-            .iter()
-            .find(|p| p.name() == pos)
-            .ok_or_else(bad)?;
+        let position = FaultPosition::from_name(pos).ok_or_else(bad)?;
         Ok(PaperCase { segment, position })
     }
 }

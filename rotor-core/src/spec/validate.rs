@@ -1,6 +1,7 @@
 //! Physical validation of a [`RotorSpec`]: geometry, materials, discs,
-//! damping, fault, plus the plain ranges of operation, unbalance and noise.
-//! (AMB and controller are checked by their own modules.)
+//! damping, faults (by [`crate::fault`]), bearings, AMB, and the ranges of
+//! operation, unbalance and noise. One set of rules, applied once per
+//! system built.
 
 use super::{RotorSpec, SectionSpec};
 use crate::error::{Result, RotorError};
@@ -34,7 +35,16 @@ fn non_negative(field: &str, v: f64) -> Result<()> {
 impl RotorSpec {
     /// Checks every value this crate's mechanics depends on, then meshes the
     /// shaft once (so that a fault the mesh cannot hold is refused here too).
+    /// The controller is checked where its transfer function is built
+    /// ([`crate::controller::ControllerSpec::transfer_function`]).
     pub fn validate(&self) -> Result<()> {
+        self.validate_fields()?;
+        crate::fe::mesh::Mesh::build(self).map(|_| ())
+    }
+
+    /// [`Self::validate`] without the mesh: for the one caller that meshes
+    /// right after ([`crate::RotorAmbSystem`]).
+    pub(crate) fn validate_fields(&self) -> Result<()> {
         self.validate_shaft()?;
         self.validate_discs()?;
         non_negative(
@@ -45,9 +55,10 @@ impl RotorSpec {
             "damping.stiffness_proportional_s",
             self.damping.stiffness_proportional_s,
         )?;
-        self.validate_fault()?;
+        self.validate_faults()?;
         self.validate_run()?;
-        crate::fe::mesh::Mesh::build(self).map(|_| ())
+        self.bearings.validate()?;
+        self.amb.validate("amb")
     }
 
     fn validate_shaft(&self) -> Result<()> {
@@ -122,54 +133,20 @@ impl RotorSpec {
         Ok(())
     }
 
-    fn validate_fault(&self) -> Result<()> {
-        let Some(f) = &self.fault else { return Ok(()) };
-        positive("fault.length_m", f.length_m)?;
-        for (name, xi) in [("fault.xi_s", f.xi_s), ("fault.xi_b", f.xi_b)] {
-            finite(name, xi)?;
-            if !(xi > 0.0 && xi <= 1.0) {
-                return Err(RotorError::invalid(
-                    name,
-                    xi,
-                    "must be in (0, 1] (1 = healthy)",
-                ));
-            }
+    fn validate_faults(&self) -> Result<()> {
+        if let Some(f) = &self.fault {
+            f.validate()?;
         }
-        match (f.segment, f.position, f.start_m) {
-            (Some(_), Some(_), None) => Ok(()),
-            (None, None, Some(x)) => finite("fault.start_m", x),
-            (Some(_), None, None) => Err(RotorError::invalid(
-                "fault.position",
-                "(missing)",
-                "`segment` needs `position` = \"near-left\", \"centre\" or \"near-right\"",
-            )),
-            (None, Some(p), None) => Err(RotorError::invalid(
-                "fault.segment",
-                "(missing)",
-                format!(
-                    "`position` = \"{}\" needs `segment` = \"s1\", \"s2\" or \"s3\"",
-                    p.name()
-                ),
-            )),
-            (_, _, Some(x)) if f.segment.is_some() || f.position.is_some() => {
-                Err(RotorError::invalid(
-                    "fault.start_m",
-                    x,
-                    "give either `segment` + `position` or `start_m`, not both",
-                ))
-            }
-            _ => Err(RotorError::invalid(
-                "fault",
-                "(no position)",
-                "give `segment` + `position` or `start_m`",
-            )),
+        if let Some(a) = &self.amb_fault {
+            a.validate(self)?;
         }
+        Ok(())
     }
 
     fn validate_run(&self) -> Result<()> {
-        finite("operation.speed_rad_s", self.operation.speed_rad_s)?;
+        non_negative("operation.speed_rad_s", self.operation.speed_rad_s)?;
         for i in 0..4 {
-            finite(
+            non_negative(
                 &format!("unbalance.mass_eccentricity_kg_m[{i}]"),
                 self.unbalance.mass_eccentricity_kg_m[i],
             )?;
@@ -179,7 +156,12 @@ impl RotorSpec {
             )?;
         }
         non_negative("noise.intensity_n2_s", self.noise.intensity_n2_s)?;
-        non_negative("noise.sensor_noise_m2_s", self.noise.sensor_noise_m2_s)
+        non_negative("noise.sensor_noise_m2_s", self.noise.sensor_noise_m2_s)?;
+        non_negative("noise.disc_noise_m2_s", self.noise.disc_noise_m2_s)?;
+        non_negative(
+            "noise.disc_velocity_noise_m2_per_s",
+            self.noise.disc_velocity_noise_m2_per_s,
+        )
     }
 }
 
