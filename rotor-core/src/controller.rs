@@ -73,6 +73,15 @@ impl TransferFunction6 {
         a.complex_eigenvalues().iter().copied().collect()
     }
 
+    /// Zeros of G(s), smallest magnitude first: the roots of the numerator,
+    /// as eigenvalues of its companion matrix. Leading coefficients below
+    /// `1e-14` of the largest count as zero, so that a multiplied-out design
+    /// (3 zeros in a 6-coefficient numerator, [`ControllerDesign`]) does not
+    /// report roots at infinity from rounding noise.
+    pub fn zeros(&self) -> Vec<Complex<f64>> {
+        polynomial_roots(&self.numerator)
+    }
+
     fn validate(&self, field: &str) -> Result<()> {
         for (i, v) in self.numerator.iter().enumerate() {
             if !v.is_finite() {
@@ -116,6 +125,28 @@ impl TransferFunction6 {
         }
         Ok(())
     }
+}
+
+/// Roots of `c0 + c1 s + ... + cn s^n` (ascending powers) by the companion
+/// matrix, sorted by magnitude; none for a constant or zero polynomial.
+fn polynomial_roots(c: &[f64]) -> Vec<Complex<f64>> {
+    let scale = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let Some(deg) = c.iter().rposition(|v| v.abs() > 1e-14 * scale) else {
+        return Vec::new();
+    };
+    if deg == 0 {
+        return Vec::new();
+    }
+    let mut m = DMatrix::zeros(deg, deg);
+    for k in 0..deg {
+        m[(0, k)] = -c[deg - 1 - k] / c[deg];
+    }
+    for k in 1..deg {
+        m[(k, k - 1)] = 1.0;
+    }
+    let mut r: Vec<Complex<f64>> = m.complex_eigenvalues().iter().copied().collect();
+    r.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
+    r
 }
 
 fn horner(c: &[f64; 6], s: Complex<f64>) -> Complex<f64> {
@@ -347,6 +378,49 @@ mod tests {
             * d.bandwidth_rad_s
             / (s + d.bandwidth_rad_s);
         assert!((tf.eval(s) - f).norm() / f.norm() < 1e-12);
+    }
+
+    #[test]
+    fn zeros_are_the_closed_form_roots_of_the_numerator() {
+        let tf = |numerator| TransferFunction6 {
+            numerator,
+            denominator: [1.0; 6],
+        };
+        let close = |got: &[Complex<f64>], want: &[Complex<f64>]| {
+            assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+            for (g, w) in got.iter().zip(want) {
+                assert!(
+                    (g - w).norm() < 1e-12 * w.norm().max(1.0),
+                    "{got:?} vs {want:?}"
+                );
+            }
+        };
+        let re = |x| Complex::new(x, 0.0);
+        // (s + 1)(s + 2)(s + 3) = s^3 + 6 s^2 + 11 s + 6, scaled by -4.
+        let cubic = [6.0, 11.0, 6.0, 1.0, 0.0, 0.0].map(|c| -4.0 * c);
+        close(&tf(cubic).zeros(), &[re(-1.0), re(-2.0), re(-3.0)]);
+        // (s + 10)(s^2 + 2 s + 5): -10 and -1 +- 2i (the pair ordered by
+        // nalgebra, so compare as a set on the imaginary part).
+        let z = tf([50.0, 25.0, 12.0, 1.0, 0.0, 0.0]).zeros();
+        assert_eq!(z.len(), 3, "{z:?}");
+        for w in [Complex::new(-1.0, 2.0), Complex::new(-1.0, -2.0)] {
+            assert!(z[..2].iter().any(|g| (g - w).norm() < 1e-12), "{z:?}");
+        }
+        assert!((z[2] - re(-10.0)).norm() < 1e-12, "{z:?}");
+        // A constant and the zero polynomial have no zeros.
+        assert!(tf([3.0, 0.0, 0.0, 0.0, 0.0, 0.0]).zeros().is_empty());
+        assert!(tf([0.0; 6]).zeros().is_empty());
+        // The default design: -(eps + wi), -wd, -wl (the numerator's s^4 and
+        // s^5 terms are zero).
+        let d = ControllerDesign::default();
+        close(
+            &d.transfer_function().zeros(),
+            &[
+                re(-(d.integrator_leak_rad_s + d.integral_corner_rad_s)),
+                re(-d.derivative_corner_rad_s),
+                re(-d.lead_corner_rad_s),
+            ],
+        );
     }
 
     #[test]

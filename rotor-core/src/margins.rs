@@ -8,8 +8,49 @@
 
 use crate::analysis::response::frequency_response;
 use crate::closed_loop::Plant;
-use crate::controller::ControllerStateSpace;
+use crate::controller::{ControllerStateSpace, AXES};
+use crate::error::Result;
+use crate::system::{Model, RotorAmbSystem};
 use nalgebra::{Complex, DMatrix};
+use serde::Serialize;
+
+/// Evaluation zone of ISO 14839-3 from an axis' sensitivity peak
+/// `max |1/(1 + L)|`: the peak is how much the loop amplifies a disturbance
+/// at its worst frequency, the standard's measure of robustness.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+pub enum IsoZone {
+    /// Peak below 3 (9.5 dB): newly commissioned machines.
+    A,
+    /// Below 4 (12 dB): unrestricted long-term operation.
+    B,
+    /// Below 5 (14 dB): limited operation only.
+    C,
+    /// From 5 up (and a NaN peak): may damage the machine.
+    D,
+}
+
+impl IsoZone {
+    pub fn from_sensitivity_peak(sensitivity_peak: f64) -> IsoZone {
+        if sensitivity_peak < 3.0 {
+            IsoZone::A
+        } else if sensitivity_peak < 4.0 {
+            IsoZone::B
+        } else if sensitivity_peak < 5.0 {
+            IsoZone::C
+        } else {
+            IsoZone::D
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            IsoZone::A => "A",
+            IsoZone::B => "B",
+            IsoZone::C => "C",
+            IsoZone::D => "D",
+        }
+    }
+}
 
 /// Margins of one axis.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -29,6 +70,50 @@ pub struct AxisMargins {
     pub sensitivity_peak: f64,
     /// Frequency of that peak [Hz].
     pub sensitivity_peak_hz: f64,
+}
+
+impl AxisMargins {
+    /// [`Self::sensitivity_peak`] in dB, as ISO 14839-3 quotes it.
+    pub fn sensitivity_peak_db(&self) -> f64 {
+        20.0 * self.sensitivity_peak.log10()
+    }
+
+    /// The axis' ISO 14839-3 zone.
+    pub fn iso_zone(&self) -> IsoZone {
+        IsoZone::from_sensitivity_peak(self.sensitivity_peak)
+    }
+}
+
+/// One axis' margins and the open loop `L(jw)` they were read from (for a
+/// Bode or sensitivity plot).
+#[derive(Debug, Clone)]
+pub struct AxisLoop {
+    pub margins: AxisMargins,
+    /// `L(jw)` on the frequency grid the margins were read on.
+    pub open_loop: Vec<Complex<f64>>,
+}
+
+impl RotorAmbSystem {
+    /// The margins of the four axes ([`AXES`] order) of `model` at spin
+    /// speed `speed_rad_s`, each loop broken in turn with the others closed
+    /// ([`loop_response`]), read off `L(jw)` on the grid `w` \[rad/s\]
+    /// ([`axis_margins`]). The AMB loop whatever the rotor file's
+    /// `[bearings]`.
+    pub fn margins(&self, model: Model, speed_rad_s: f64, w: &[f64]) -> Result<Vec<AxisLoop>> {
+        let plant = self.plant(model, speed_rad_s)?;
+        let ctrl = self.controller();
+        Ok(AXES
+            .iter()
+            .enumerate()
+            .map(|(axis, name)| {
+                let open_loop = loop_response(&plant, &ctrl, axis, w);
+                AxisLoop {
+                    margins: axis_margins(name, w, &open_loop),
+                    open_loop,
+                }
+            })
+            .collect())
+    }
 }
 
 /// Open-loop frequency response `L(jw)` of axis `axis` (0..4) on `w` [rad/s],
@@ -134,5 +219,39 @@ pub fn axis_margins(axis: &'static str, w: &[f64], l: &[Complex<f64>]) -> AxisMa
         gain_margin_down_db: gm_down,
         sensitivity_peak: s_peak,
         sensitivity_peak_hz: s_peak_w / (2.0 * std::f64::consts::PI),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn iso_zones_change_at_3_4_and_5() {
+        let zones = [1.3, 2.99, 3.0, 3.99, 4.0, 4.99, 5.0, 9.0, f64::NAN]
+            .map(|s| IsoZone::from_sensitivity_peak(s).name());
+        assert_eq!(zones, ["A", "A", "B", "B", "C", "C", "D", "D", "D"]);
+        assert!(IsoZone::A < IsoZone::D);
+        assert_eq!(serde_json::to_value(IsoZone::B).unwrap(), "B");
+    }
+
+    #[test]
+    fn system_margins_are_the_loop_responses_per_axis() {
+        let sys = RotorAmbSystem::default_rotor().unwrap();
+        let w = log_grid(1.0, 2e5, 500);
+        let axes = sys.margins(Model::Full, 315.0, &w).unwrap();
+        let plant = sys.plant(Model::Full, 315.0).unwrap();
+        assert_eq!(axes.len(), 4);
+        for (axis, a) in axes.iter().enumerate() {
+            assert_eq!(a.margins.axis, AXES[axis]);
+            let l = loop_response(&plant, &sys.controller(), axis, &w);
+            assert_eq!(a.open_loop, l);
+            assert_eq!(a.margins, axis_margins(AXES[axis], &w, &l));
+            assert_eq!(a.margins.iso_zone(), IsoZone::A);
+            assert_eq!(
+                a.margins.sensitivity_peak_db(),
+                20.0 * a.margins.sensitivity_peak.log10()
+            );
+        }
     }
 }

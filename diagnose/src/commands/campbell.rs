@@ -5,32 +5,30 @@
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
-use rotor_core::analysis::{critical_speeds, modes, CampbellPoint, Whirl};
+use rotor_core::analysis::{CampbellPoint, Shape, ShapeBasis, Whirl};
+use rotor_core::RotorAmbSystem;
 use serde::Serialize;
 use serde_json::json;
 
 use crate::common::{
-    check_svg_path, emit, emit_json, report, state_model, whirl_name, Bearings, ModeReport,
-    ModelArg, RotorArgs, Shape, ShapeBasis, SpeedRange, TWO_PI,
+    check_svg_path, emit, emit_json, report, ModeReport, ModelArg, RotorArgs, SpeedsArg,
+    SystemArgs, TWO_PI,
 };
 use crate::error::{Error, Result};
 use crate::plot;
 use crate::table::{f, Table};
-use rotor_core::RotorAmbSystem;
 
 #[derive(Debug, Clone, clap::Args)]
+#[command(mut_arg("speeds", |a| a.help(
+    "Speed range FROM:TO:N [rad/s]. Default: 0 to twice the running speed, 101 points"
+)))]
 pub struct Args {
     #[command(flatten)]
     pub common: RotorArgs,
-    /// Speed range FROM:TO:N [rad/s]. Default: 0 to twice the running speed, 101 points.
-    #[arg(long, value_name = "FROM:TO:N", allow_hyphen_values = true)]
-    pub speeds: Option<SpeedRange>,
-    /// `amb` (closed loop with the controller) or `linear:K:C` (K [N/m], C [N s/m] at d1, d4).
-    #[arg(long, default_value = "amb", value_name = "amb|linear:K:C")]
-    pub bearings: Bearings,
-    /// Mechanical model.
-    #[arg(long, value_enum, default_value_t = ModelArg::Full)]
-    pub model: ModelArg,
+    #[command(flatten)]
+    pub speeds: SpeedsArg,
+    #[command(flatten)]
+    pub system: SystemArgs,
     /// Only rotor modes up to this natural frequency [Hz]. Default: 3x the 1X frequency at the top speed (at least 50 Hz).
     #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
     pub max_frequency_hz: Option<f64>,
@@ -67,20 +65,19 @@ pub struct RunningSpeed {
     pub separation_margin: Option<f64>,
 }
 
+/// The rotor modes at `speed` (the Campbell point) and those of them the
+/// table shows: oscillating ones up to `fmax` [Hz], classified (overdamped
+/// high-frequency pairs split by the gyroscopic coupling have a tiny
+/// imaginary part but |lambda| far above fmax).
 fn rotor_modes(
     sys: &RotorAmbSystem,
-    args: &Args,
+    model: ModelArg,
     basis: &ShapeBasis,
     speed: f64,
     fmax: f64,
 ) -> Result<(CampbellPoint, Vec<ModeReport>)> {
-    let sm = state_model(sys, args.bearings, args.model, speed)?;
-    let all: Vec<_> = modes(&sm.a, sm.n_mech, sm.n_dof)
-        .into_iter()
-        .filter(|m| m.rotor_participation > 0.5)
-        .collect();
-    // Oscillating modes only: overdamped high-frequency pairs split by the
-    // gyroscopic coupling have a tiny imaginary part but |lambda| far above fmax.
+    let sm = sys.state_model(model.model(), speed)?;
+    let all = sm.rotor_modes();
     let reports = all
         .iter()
         .filter(|m| m.frequency_hz <= fmax && m.whirl != Whirl::None)
@@ -95,53 +92,14 @@ fn rotor_modes(
     ))
 }
 
-/// Refines a critical speed by the fixed point `speed = 2 pi f_d(speed)` of
-/// the non-backward rotor mode nearest to 1X (a contraction: f_d changes
-/// slowly with speed).
-fn refine(
-    sys: &RotorAmbSystem,
-    args: &Args,
-    basis: &ShapeBasis,
-    guess: f64,
-    fmax: f64,
-) -> Result<Option<ModeReport>> {
-    let mut speed = guess;
-    let mut found = None;
-    for _ in 0..40 {
-        let (_, reports) = rotor_modes(sys, args, basis, speed, fmax.max(speed / TWO_PI * 2.0))?;
-        let Some(m) = reports
-            .into_iter()
-            .filter(|m| m.whirl != Whirl::Backward && m.whirl != Whirl::None)
-            .min_by(|a, b| {
-                (a.damped_frequency_hz * TWO_PI - speed)
-                    .abs()
-                    .total_cmp(&(b.damped_frequency_hz * TWO_PI - speed).abs())
-            })
-        else {
-            return Ok(None);
-        };
-        let next = m.damped_frequency_hz * TWO_PI;
-        let done = (next - speed).abs() <= 1e-11 * speed.max(1.0);
-        speed = next;
-        found = Some(m);
-        if done {
-            break;
-        }
-    }
-    Ok(found)
-}
-
 pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     if let Some(p) = &args.plot {
         check_svg_path(p)?;
     }
-    let sys = args.common.load_for(args.bearings)?;
+    let sys = args.common.load_for(args.system.bearings)?;
+    let model = args.system.model;
     let op = sys.spec.operation.speed_rad_s;
-    let range = args.speeds.clone().unwrap_or(SpeedRange {
-        from: 0.0,
-        to: (2.0 * op).max(1.0),
-        n: 101,
-    });
+    let range = args.speeds.or(0.0, (2.0 * op).max(1.0), 101);
     let fmax = match args.max_frequency_hz {
         Some(v) if !(v.is_finite() && v > 0.0) => {
             return Err(Error::arg(
@@ -153,41 +111,29 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         Some(v) => v,
         None => (3.0 * range.to / TWO_PI).max(50.0),
     };
-    let basis = ShapeBasis::new(&sys, args.model)?;
+    let basis = ShapeBasis::new(&sys, model.model())?;
     let speeds = range.speeds();
     let mut points = Vec::with_capacity(speeds.len());
     let mut table_modes = Vec::with_capacity(speeds.len());
     for &s in &speeds {
-        let (p, r) = rotor_modes(&sys, args, &basis, s, fmax)?;
+        let (p, r) = rotor_modes(&sys, model, &basis, s, fmax)?;
         points.push(p);
         table_modes.push(r);
     }
-    let mut criticals = Vec::new();
-    for c in critical_speeds(&points)
+    let criticals: Vec<Critical> = sys
+        .refined_critical_speeds(model.model(), &points, fmax)?
         .into_iter()
-        .filter(|c| c.frequency_hz <= fmax)
-    {
-        if let Some(mode) = refine(&sys, args, &basis, c.speed_rad_s, fmax)? {
-            let speed = mode.damped_frequency_hz * TWO_PI;
-            // The same crossing found twice (one per grid interval) is kept once.
-            let duplicate = criticals
-                .iter()
-                .any(|k: &Critical| (k.speed_rad_s - speed).abs() < 1e-6 * speed.max(1.0));
-            if !duplicate {
-                criticals.push(Critical {
-                    speed_rad_s: speed,
-                    speed_rpm: speed * 60.0 / TWO_PI,
-                    frequency_hz: speed / TWO_PI,
-                    mode,
-                    mode_index: c.mode_index,
-                });
-            }
-        }
-    }
-    criticals.sort_by(|a, b| a.speed_rad_s.total_cmp(&b.speed_rad_s));
+        .map(|c| Critical {
+            speed_rad_s: c.speed_rad_s,
+            speed_rpm: c.speed_rad_s * 60.0 / TWO_PI,
+            frequency_hz: c.speed_rad_s / TWO_PI,
+            mode: ModeReport::new(c.mode, Some(c.shape)),
+            mode_index: c.mode_index,
+        })
+        .collect();
 
     // The running speed and the first bending mode pair there.
-    let (_, at_op) = rotor_modes(&sys, args, &basis, op, f64::INFINITY)?;
+    let (_, at_op) = rotor_modes(&sys, model, &basis, op, f64::INFINITY)?;
     let bending = |w: Whirl| {
         at_op
             .iter()
@@ -222,8 +168,8 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             out,
             &json!({
                 "rotor": args.common.label(),
-                "bearings": args.bearings.describe(),
-                "model": args.model.name(),
+                "bearings": sys.spec.bearings.describe(),
+                "model": model.name(),
                 "max_frequency_hz": fmax,
                 "points": pts,
                 "critical_speeds": criticals,
@@ -233,7 +179,15 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     } else {
         emit(
             out,
-            &human(args, &speeds, &table_modes, &criticals, &running, fmax),
+            &human(
+                args,
+                &sys,
+                &speeds,
+                &table_modes,
+                &criticals,
+                &running,
+                fmax,
+            ),
         )?;
     }
     if let Some(path) = &args.plot {
@@ -253,6 +207,7 @@ fn letter(w: Whirl) -> &'static str {
 
 fn human(
     args: &Args,
+    sys: &RotorAmbSystem,
     speeds: &[f64],
     table_modes: &[Vec<ModeReport>],
     criticals: &[Critical],
@@ -263,8 +218,8 @@ fn human(
         "Campbell diagram of {}: {}, {} model; rotor modes (participation > 0.5) up to {fmax:.1} Hz\n\
          damped frequency [Hz] per rotor mode in frequency order, whirl F forward / B backward / M mixed (standstill: y, z degenerate)\n\n",
         args.common.label(),
-        args.bearings.describe(),
-        args.model.name()
+        sys.spec.bearings.describe(),
+        args.system.model.name()
     );
     let n = table_modes.iter().map(Vec::len).max().unwrap_or(0);
     let headers: Vec<String> = [
@@ -339,7 +294,6 @@ fn human(
         _ => s.push_str("  no bending critical speed in the speed range\n"),
     }
     s.push_str("  (DESIGN-NOTES 1 expects the first bending modes near the running speed; the lines above are what this model gives.)\n");
-    let _ = whirl_name;
     s
 }
 

@@ -4,29 +4,31 @@
 
 use std::path::{Path, PathBuf};
 
-use nalgebra::{Complex, DMatrix};
+use nalgebra::Complex;
 use plotters::prelude::*;
-use rotor_core::analysis::{modes, Mode};
-use rotor_core::controller::{TransferFunction6, AXES};
-use rotor_core::margins::{axis_margins, log_grid, AxisMargins};
+use rotor_core::analysis::{EquivalentBearing, LoopStability};
+use rotor_core::controller::TransferFunction6;
+use rotor_core::margins::{log_grid, AxisMargins, IsoZone};
 use rotor_core::RotorAmbSystem;
 use serde::Serialize;
 use serde_json::json;
 
 use crate::common::{
-    check_svg_path, emit, emit_json, whirl_name, ModelArg, RotorArgs, SpeedRange, TWO_PI,
+    check_svg_path, emit, emit_json, whirl_name, ModelArg, RotorArgs, SpeedsArg, TWO_PI,
 };
 use crate::error::Result;
 use crate::plot;
 use crate::table::{e, f, Table};
 
 #[derive(Debug, Clone, clap::Args)]
+#[command(mut_arg("speeds", |a| a.help(
+    "Speeds FROM:TO:N [rad/s] of the closed-loop eigenvalue sweep. Default: 0 to 1.5x the running speed, 31 points"
+)))]
 pub struct Args {
     #[command(flatten)]
     pub common: RotorArgs,
-    /// Speeds FROM:TO:N [rad/s] of the closed-loop eigenvalue sweep. Default: 0 to 1.5x the running speed, 31 points.
-    #[arg(long, value_name = "FROM:TO:N", allow_hyphen_values = true)]
-    pub speeds: Option<SpeedRange>,
+    #[command(flatten)]
+    pub speeds: SpeedsArg,
     /// Mechanical model of the plant.
     #[arg(long, value_enum, default_value_t = ModelArg::Full)]
     pub model: ModelArg,
@@ -35,95 +37,27 @@ pub struct Args {
     pub plot: Option<PathBuf>,
 }
 
-/// ISO 14839-3 zone from the sensitivity peak: A < 3 (9.5 dB), B < 4
-/// (12 dB), C < 5 (14 dB), D above.
-pub fn iso_zone(sensitivity_peak: f64) -> &'static str {
-    if sensitivity_peak < 3.0 {
-        "A"
-    } else if sensitivity_peak < 4.0 {
-        "B"
-    } else if sensitivity_peak < 5.0 {
-        "C"
-    } else {
-        "D"
-    }
-}
-
+/// One axis' margins as the report shows them, with the sensitivity peak in
+/// dB and its ISO 14839-3 zone.
 #[derive(Debug, Clone, Serialize)]
 pub struct AxisReport {
     #[serde(flatten)]
     pub margins: AxisMargins,
     pub sensitivity_peak_db: f64,
-    pub iso_14839_zone: &'static str,
+    pub iso_14839_zone: IsoZone,
 }
 
+/// The four axes' margins at one speed.
 #[derive(Debug, Clone, Serialize)]
 pub struct MarginsAtSpeed {
     pub speed_rad_s: f64,
     pub axes: Vec<AxisReport>,
 }
 
-#[derive(Debug, Clone, Serialize)]
-pub struct EigenAtSpeed {
-    pub speed_rad_s: f64,
-    /// Largest real part of all closed-loop eigenvalues [1/s].
-    pub spectral_abscissa: f64,
-    /// Oscillating rotor mode with the smallest damping ratio.
-    pub least_damped_rotor: Option<Mode>,
-    /// Oscillating controller mode with the smallest damping ratio.
-    pub least_damped_controller: Option<Mode>,
-}
-
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct EquivalentBearing {
-    pub frequency_hz: f64,
-    /// `Re(km_i kp ks G(i w)) - km_z` [N/m].
-    pub stiffness_n_m: f64,
-    /// `Im(km_i kp ks G(i w)) / w` [N s/m].
-    pub damping_n_s_m: f64,
-}
-
-/// Roots of `c0 + c1 s + ... + cn s^n` (ascending) via the companion matrix.
-fn roots(c: &[f64]) -> Vec<Complex<f64>> {
-    let scale = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let Some(deg) = c.iter().rposition(|v| v.abs() > 1e-14 * scale) else {
-        return Vec::new();
-    };
-    if deg == 0 {
-        return Vec::new();
-    }
-    let mut m = DMatrix::zeros(deg, deg);
-    for k in 0..deg {
-        m[(0, k)] = -c[deg - 1 - k] / c[deg];
-    }
-    for k in 1..deg {
-        m[(k, k - 1)] = 1.0;
-    }
-    let mut r: Vec<Complex<f64>> = m.complex_eigenvalues().iter().copied().collect();
-    r.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
-    r
-}
-
 fn cplx(v: &[Complex<f64>]) -> Vec<serde_json::Value> {
     v.iter()
         .map(|z| json!({ "re": z.re, "im": z.im }))
         .collect()
-}
-
-fn equivalent_bearing(
-    sys: &RotorAmbSystem,
-    tf: &TransferFunction6,
-    f_hz: f64,
-) -> EquivalentBearing {
-    let amb = sys.amb();
-    let w = f_hz * TWO_PI;
-    let g = tf.eval(Complex::new(0.0, w))
-        * (amb.current_stiffness() * amb.amplifier_gain_a_v * amb.sensor_gain_v_m);
-    EquivalentBearing {
-        frequency_hz: f_hz,
-        stiffness_n_m: g.re - amb.displacement_stiffness(),
-        damping_n_s_m: if w > 0.0 { g.im / w } else { f64::NAN },
-    }
 }
 
 pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
@@ -148,71 +82,43 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         }
     };
     let poles = tf.poles();
-    let zeros = roots(&tf.numerator);
+    let zeros = tf.zeros();
     let eq_freqs = [0.1, 1.0, 10.0, op / TWO_PI, 100.0, 300.0, 1000.0];
     let eq: Vec<EquivalentBearing> = eq_freqs
         .iter()
         .filter(|v| **v > 0.0)
-        .map(|&fz| equivalent_bearing(&sys, &tf, fz))
+        .map(|&fz| sys.equivalent_bearing(fz))
         .collect();
 
-    // Margins at standstill, running speed and 1.5x running speed.
+    // Margins at standstill, running speed and 1.5x running speed; the open
+    // loop of axis y1 for the plot.
     let w = log_grid(1.0, 2e5, 6000);
-    let margin_speeds = [0.0, op, 1.5 * op];
-    let ctrl = sys.controller();
     let mut margins = Vec::new();
     let mut loops = Vec::new();
-    for &speed in &margin_speeds {
-        let plant = sys.plant(args.model.model(), speed)?;
-        let mut axes = Vec::new();
-        for (axis, name) in AXES.iter().enumerate() {
-            let l = rotor_core::margins::loop_response(&plant, &ctrl, axis, &w);
-            let m = axis_margins(name, &w, &l);
-            axes.push(AxisReport {
-                margins: m,
-                sensitivity_peak_db: 20.0 * m.sensitivity_peak.log10(),
-                iso_14839_zone: iso_zone(m.sensitivity_peak),
-            });
-            if axis == 0 {
-                loops.push((speed, l));
-            }
-        }
+    for speed in [0.0, op, 1.5 * op] {
+        let mut axes = sys.margins(args.model.model(), speed, &w)?;
         margins.push(MarginsAtSpeed {
             speed_rad_s: speed,
-            axes,
+            axes: axes
+                .iter()
+                .map(|a| AxisReport {
+                    margins: a.margins,
+                    sensitivity_peak_db: a.margins.sensitivity_peak_db(),
+                    iso_14839_zone: a.margins.iso_zone(),
+                })
+                .collect(),
         });
+        loops.push((speed, axes.swap_remove(0).open_loop));
     }
 
     // Closed-loop eigenvalues over speed.
-    let range = args.speeds.clone().unwrap_or(SpeedRange {
-        from: 0.0,
-        to: 1.5 * op,
-        n: 31,
-    });
-    let mut eig = Vec::new();
-    for speed in range.speeds() {
-        let cl = sys.closed_loop(args.model.model(), speed)?;
-        let ms = modes(&cl.a, cl.plant.n_states(), cl.plant.n_states() / 2);
-        let least = |rotor: bool| {
-            ms.iter()
-                .filter(|m| {
-                    (m.rotor_participation > 0.5) == rotor
-                        && m.eigenvalue_im > 1e-6 * m.frequency_hz.max(1.0) * TWO_PI
-                        && m.damping_ratio < 0.999
-                })
-                .min_by(|a, b| a.damping_ratio.total_cmp(&b.damping_ratio))
-                .copied()
-        };
-        eig.push(EigenAtSpeed {
-            speed_rad_s: speed,
-            spectral_abscissa: ms
-                .iter()
-                .map(|m| m.eigenvalue_re)
-                .fold(f64::NEG_INFINITY, f64::max),
-            least_damped_rotor: least(true),
-            least_damped_controller: least(false),
-        });
-    }
+    let eig: Vec<LoopStability> = args
+        .speeds
+        .or(0.0, 1.5 * op, 31)
+        .speeds()
+        .into_iter()
+        .map(|speed| sys.loop_stability(args.model.model(), speed))
+        .collect::<rotor_core::Result<_>>()?;
 
     let amb = sys.amb();
     if args.common.json {
@@ -266,7 +172,7 @@ fn human(
     zeros: &[Complex<f64>],
     eq: &[EquivalentBearing],
     margins: &[MarginsAtSpeed],
-    eig: &[EigenAtSpeed],
+    eig: &[LoopStability],
 ) -> String {
     let mut s = format!("Controller of {} ({source})\n\nG(s) = (c5 s^5 + ... + c0) / (s^6 + a5 s^5 + ... + a0), sensor voltage [V] -> amplifier command [V], same on all four axes\n", args.common.label());
     let mut t = Table::new(&[
@@ -360,7 +266,7 @@ fn human(
                 f(x.sensitivity_peak, 3),
                 f(a.sensitivity_peak_db, 2),
                 f(x.sensitivity_peak_hz, 2),
-                a.iso_14839_zone.into(),
+                a.iso_14839_zone.name().into(),
             ]);
         }
     }

@@ -11,9 +11,11 @@ use std::path::PathBuf;
 use plotters::prelude::*;
 use serde_json::json;
 
+use rotor_core::analysis::ShapeBasis;
+
 use crate::common::{
-    check_svg_path, emit, emit_json, mode_reports, parse_speed, state_model, whirl_name, Bearings,
-    Kind, ModeReport, ModelArg, RotorArgs, ShapeBasis, TWO_PI,
+    check_svg_path, emit, emit_json, mode_reports, parse_speed, whirl_name, Kind, ModeReport,
+    RotorArgs, SystemArgs, TWO_PI,
 };
 use crate::error::Result;
 use crate::plot;
@@ -26,13 +28,8 @@ pub struct Args {
     /// Spin speed [rad/s]. Default: `operation.speed_rad_s` of the rotor file.
     #[arg(long, value_name = "RAD_S", value_parser = parse_speed, allow_hyphen_values = true)]
     pub speed: Option<f64>,
-    /// `amb` (closed loop with the controller) or `linear:K:C` (isotropic
-    /// linear bearings at d1 and d4 instead of the AMBs, K [N/m], C [N s/m]).
-    #[arg(long, default_value = "amb", value_name = "amb|linear:K:C")]
-    pub bearings: Bearings,
-    /// Mechanical model.
-    #[arg(long, value_enum, default_value_t = ModelArg::Full)]
-    pub model: ModelArg,
+    #[command(flatten)]
+    pub system: SystemArgs,
     /// Table and plot only: hide modes above this natural frequency [Hz] (JSON always has all).
     #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
     pub max_frequency_hz: Option<f64>,
@@ -54,10 +51,11 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             ));
         }
     }
-    let sys = args.common.load_for(args.bearings)?;
+    let sys = args.common.load_for(args.system.bearings)?;
+    let model = args.system.model;
     let speed = args.speed.unwrap_or(sys.spec.operation.speed_rad_s);
-    let sm = state_model(&sys, args.bearings, args.model, speed)?;
-    let basis = ShapeBasis::new(&sys, args.model)?;
+    let sm = sys.state_model(model.model(), speed)?;
+    let basis = ShapeBasis::new(&sys, model.model())?;
     let modes = mode_reports(&sm, &basis);
     if args.common.json {
         emit_json(out, &json!({ "modes": modes }))?;
@@ -71,8 +69,8 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             args.common.label(),
             speed,
             speed / TWO_PI,
-            args.bearings.describe(),
-            args.model.name(),
+            sys.spec.bearings.describe(),
+            model.name(),
             sm.a.nrows()
         );
         text.push_str(&table(&shown).render());

@@ -9,26 +9,22 @@ use rotor_core::analysis::unbalance_response;
 use serde::Serialize;
 use serde_json::json;
 
-use crate::common::{
-    check_svg_path, emit, emit_json, state_model, Bearings, ModelArg, RotorArgs, SpeedRange, TWO_PI,
-};
+use crate::common::{check_svg_path, emit, emit_json, RotorArgs, SpeedsArg, SystemArgs, TWO_PI};
 use crate::error::Result;
 use crate::plot;
 use crate::table::{e, f, Table};
 
 #[derive(Debug, Clone, clap::Args)]
+#[command(mut_arg("speeds", |a| a.help(
+    "Speed range FROM:TO:N [rad/s]. Default: 0 to twice the running speed, 101 points"
+)))]
 pub struct Args {
     #[command(flatten)]
     pub common: RotorArgs,
-    /// Speed range FROM:TO:N [rad/s]. Default: 0 to twice the running speed, 101 points.
-    #[arg(long, value_name = "FROM:TO:N", allow_hyphen_values = true)]
-    pub speeds: Option<SpeedRange>,
-    /// `amb` (closed loop with the controller) or `linear:K:C` (K [N/m], C [N s/m] at d1, d4).
-    #[arg(long, default_value = "amb", value_name = "amb|linear:K:C")]
-    pub bearings: Bearings,
-    /// Mechanical model.
-    #[arg(long, value_enum, default_value_t = ModelArg::Full)]
-    pub model: ModelArg,
+    #[command(flatten)]
+    pub speeds: SpeedsArg,
+    #[command(flatten)]
+    pub system: SystemArgs,
     /// SVG of the amplitude over speed (log scale), per disc.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
@@ -68,17 +64,14 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     if let Some(p) = &args.plot {
         check_svg_path(p)?;
     }
-    let sys = args.common.load_for(args.bearings)?;
+    let sys = args.common.load_for(args.system.bearings)?;
+    let model = args.system.model;
     let op = sys.spec.operation.speed_rad_s;
-    let range = args.speeds.clone().unwrap_or(SpeedRange {
-        from: 0.0,
-        to: (2.0 * op).max(1.0),
-        n: 101,
-    });
+    let range = args.speeds.or(0.0, (2.0 * op).max(1.0), 101);
     let names: Vec<String> = sys.spec.discs.iter().map(|d| d.name.clone()).collect();
     let unbalance = sys.unbalance();
     let response = |speed: f64| -> Result<Point> {
-        let sm = state_model(&sys, args.bearings, args.model, speed)?;
+        let sm = sys.state_model(model.model(), speed)?;
         // Rows y_d1..y_d4, z_d1..z_d4 of the disc outputs.
         let c = sm.c_disc.rows(0, 8).into_owned();
         let y = unbalance_response(&sm.a, &sm.b_force, &c, &unbalance, speed);
@@ -116,8 +109,8 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             out,
             &json!({
                 "rotor": args.common.label(),
-                "bearings": args.bearings.describe(),
-                "model": args.model.name(),
+                "bearings": sys.spec.bearings.describe(),
+                "model": model.name(),
                 "convention": "y(t) = amplitude cos(speed t + phase); unbalance force F_y = m e speed^2 cos(speed t + phase_rad), F_z = m e speed^2 sin(speed t + phase_rad)",
                 "unbalance": { "mass_eccentricity_kg_m": u.mass_eccentricity_kg_m, "phase_rad": u.phase_rad },
                 "discs": names,
@@ -130,8 +123,8 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         let mut s = format!(
             "Unbalance response of {}: {}, {} model\nunbalance m e = {:?} kg m at phase {:?} rad (d1..d4); y(t) = |y| cos(speed t + phase)\n\n",
             args.common.label(),
-            args.bearings.describe(),
-            args.model.name(),
+            sys.spec.bearings.describe(),
+            model.name(),
             u.mass_eccentricity_kg_m,
             u.phase_rad
         );

@@ -36,24 +36,6 @@ fn hessenberg_loop_response_equals_a_dense_solve() {
 }
 
 #[test]
-fn iso_zones_follow_the_sensitivity_limits() {
-    use diagnose::commands::controller::iso_zone;
-    assert_eq!(
-        [
-            iso_zone(1.3),
-            iso_zone(2.99),
-            iso_zone(3.0),
-            iso_zone(3.99),
-            iso_zone(4.0),
-            iso_zone(4.99),
-            iso_zone(5.0),
-            iso_zone(9.0)
-        ],
-        ["A", "A", "B", "B", "C", "C", "D", "D"]
-    );
-}
-
-#[test]
 fn controller_report_has_coefficients_margins_and_eigenvalues() {
     let v = json(&["controller", "--speeds", "0:472:5", "--json"]);
     let tf = ControllerDesign::default().transfer_function();

@@ -340,3 +340,53 @@ fn overdamped_modes_have_no_whirl_and_oscillating_ones_keep_theirs() {
         r.stdout
     );
 }
+
+#[test]
+fn bearings_come_from_the_rotor_file_unless_given_on_the_command_line() {
+    use rotor_core::bearing::Bearings;
+    let linear = Bearings::Linear {
+        stiffness_n_m: 1e6,
+        damping_n_s_m: 0.0,
+    };
+    let on_linear = rotor_with("file-linear", |s| s.bearings = linear);
+    let modes = |args: &[&str]| {
+        let mut a = vec!["modes", "--speed", "315", "--json"];
+        a.extend_from_slice(args);
+        json(&a)
+    };
+    // The file's `[bearings]` is the default ...
+    assert_eq!(
+        modes(&["--rotor", &on_linear]),
+        modes(&["--bearings", "linear:1e6:0"])
+    );
+    // ... and `--bearings` overrides it, both ways.
+    assert_eq!(
+        modes(&["--rotor", &on_linear, "--bearings", "amb"]),
+        modes(&[])
+    );
+    assert_eq!(
+        modes(&["--rotor", &on_linear, "--bearings", "linear:1e7:3"]),
+        modes(&["--bearings", "linear:1e7:3"])
+    );
+    for cmd in [
+        &["campbell", "--speeds", "0:400:5"][..],
+        &["unbalance", "--speeds", "100:300:3"],
+    ] {
+        let mut a = cmd.to_vec();
+        a.extend_from_slice(&["--rotor", &on_linear, "--json"]);
+        assert_eq!(json(&a)["bearings"], linear.describe(), "{cmd:?}");
+    }
+    let r = run(&["modes", "--rotor", &on_linear]);
+    assert!(r.stdout.contains(&linear.describe()), "{}", r.stdout);
+    // A rotor whose AMB loop is unstable loads on the linear bearings of its
+    // file, and is refused when `--bearings amb` asks for the loop.
+    let undamped = rotor_with("undamped-linear", |s| {
+        s.bearings = linear;
+        s.damping.disc_viscous_n_s_m = 0.0;
+        s.damping.stiffness_proportional_s = 0.0;
+    });
+    assert_eq!(run(&["modes", "--rotor", &undamped]).code, 0);
+    let r = run(&["modes", "--rotor", &undamped, "--bearings", "amb"]);
+    assert_eq!(r.code, 2, "{}", r.stdout);
+    assert!(r.stderr.contains("unstable"), "{}", r.stderr);
+}
