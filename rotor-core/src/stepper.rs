@@ -90,11 +90,13 @@ pub struct PlantState {
     /// Measurement noise on the 16 disc outputs (zero when there is none).
     pub disc_noise: [f64; 16],
     pub rng: RngState,
+    /// The measurement-noise stream ([`PlantStepper`]).
+    pub measurement_rng: RngState,
 }
 
 impl PlantState {
     /// Little-endian byte image (FMU state serialization): `n: u64`, `x`,
-    /// currents, sensor noise, disc noise, the RNG's 32-byte state.
+    /// currents, sensor noise, disc noise, the two RNGs' 32-byte states.
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut out = Vec::with_capacity(8 * (self.x.len() + 25) + 32);
         out.extend_from_slice(&(self.x.len() as u64).to_le_bytes());
@@ -108,6 +110,7 @@ impl PlantState {
             out.extend_from_slice(&v.to_le_bytes());
         }
         out.extend_from_slice(&self.rng.words);
+        out.extend_from_slice(&self.measurement_rng.words);
         out
     }
 
@@ -121,7 +124,7 @@ impl PlantState {
             )
         };
         let n = u64::from_le_bytes(b.get(..8).ok_or_else(bad)?.try_into().unwrap()) as usize;
-        if n > 1 << 20 || b.len() != 8 + 8 * (n + 24) + 32 {
+        if n > 1 << 20 || b.len() != 8 + 8 * (n + 24) + 64 {
             return Err(bad());
         }
         let f = |i: usize| f64::from_le_bytes(b[8 + 8 * i..16 + 8 * i].try_into().unwrap());
@@ -133,6 +136,9 @@ impl PlantState {
             disc_noise: std::array::from_fn(|k| f(n + 8 + k)),
             rng: RngState {
                 words: b[o..o + 32].try_into().unwrap(),
+            },
+            measurement_rng: RngState {
+                words: b[o + 32..o + 64].try_into().unwrap(),
             },
         })
     }
@@ -166,10 +172,13 @@ pub struct PlantStepper {
     currents_a: [f64; 4],
     sensor_noise_m: [f64; 4],
     /// Measurement noise of the 16 disc outputs, drawn only when the disc
-    /// noise intensities are not zero (so the noise stream of a run without
-    /// it is the one it always was).
+    /// noise intensities are not zero.
     disc_noise: [f64; 16],
     rng: NoiseRng,
+    /// The measurement noise's own stream: the generator of `rng` jumped
+    /// 2^128 draws ahead, so the same seed gives the same run with or
+    /// without measurement noise (it only adds to the record).
+    measurement_rng: NoiseRng,
 }
 
 impl PlantStepper {
@@ -194,6 +203,11 @@ impl PlantStepper {
             sensor_noise_m: [0.0; 4],
             disc_noise: [0.0; 16],
             rng: NoiseRng::seed_from_u64(seed),
+            measurement_rng: {
+                let mut r = NoiseRng::seed_from_u64(seed);
+                r.jump();
+                r
+            },
         }
     }
 
@@ -259,7 +273,7 @@ impl PlantStepper {
         if dy != 0.0 || dv != 0.0 {
             let (sy, sv) = ((dy / h).sqrt(), (dv / h).sqrt());
             for (k, v) in self.disc_noise.iter_mut().enumerate() {
-                let e: f64 = self.rng.sample(StandardNormal);
+                let e: f64 = self.measurement_rng.sample(StandardNormal);
                 *v = if k < 8 { sy } else { sv } * e;
             }
         }
@@ -315,6 +329,7 @@ impl PlantStepper {
             sensor_noise_m: self.sensor_noise_m,
             disc_noise: self.disc_noise,
             rng: rng_state(&self.rng),
+            measurement_rng: rng_state(&self.measurement_rng),
         }
     }
 
@@ -332,6 +347,7 @@ impl PlantStepper {
         self.sensor_noise_m = s.sensor_noise_m;
         self.disc_noise = s.disc_noise;
         self.rng = rng_from(&s.rng);
+        self.measurement_rng = rng_from(&s.measurement_rng);
         self.update_outputs();
         Ok(())
     }
