@@ -12,7 +12,7 @@ use crate::error::{Result, RotorError};
 
 /// The bearings at d1 and d4.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+#[serde(tag = "kind", rename_all = "lowercase", try_from = "RawBearings")]
 pub enum Bearings {
     /// The AMBs of `[amb]` with the controller of `[controller]` (the closed
     /// loop of Eq. (15)-(16)).
@@ -26,6 +26,41 @@ pub enum Bearings {
         stiffness_n_m: f64,
         damping_n_s_m: f64,
     },
+}
+
+/// The `[bearings]` table as written: read through this so that a key of
+/// another kind (`stiffness_n_m` under `kind = "amb"`) is refused, not
+/// dropped (serde's tagged unit variants ignore unknown keys).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBearings {
+    kind: String,
+    stiffness_n_m: Option<f64>,
+    damping_n_s_m: Option<f64>,
+}
+
+impl TryFrom<RawBearings> for Bearings {
+    type Error = String;
+
+    fn try_from(r: RawBearings) -> std::result::Result<Self, String> {
+        match (r.kind.as_str(), r.stiffness_n_m, r.damping_n_s_m) {
+            ("amb", None, None) => Ok(Bearings::Amb),
+            ("amb", _, _) => Err(
+                "`stiffness_n_m` and `damping_n_s_m` belong to kind = \"linear\", not \"amb\""
+                    .into(),
+            ),
+            ("linear", Some(stiffness_n_m), Some(damping_n_s_m)) => Ok(Bearings::Linear {
+                stiffness_n_m,
+                damping_n_s_m,
+            }),
+            ("linear", _, _) => Err(
+                "kind = \"linear\" needs `stiffness_n_m` [N/m] and `damping_n_s_m` [N s/m]".into(),
+            ),
+            (k, _, _) => Err(format!(
+                "unknown bearing kind `{k}`: expected \"amb\" or \"linear\""
+            )),
+        }
+    }
 }
 
 impl Bearings {

@@ -274,7 +274,7 @@ pub fn parameters() -> Vec<Parameter> {
             max: None,
             description: "Inner diameter of the hollow circular shaft section (0: solid)".into(),
             get: Box::new(|p| ParamValue::F64(p.spec.shaft.section.inner_diameter_m.unwrap_or(0.0))),
-            set: Box::new(|p, v| p.spec.shaft.section.inner_diameter_m = Some(v.as_f64())),
+            set: Box::new(|p, v| p.spec.shaft.section.inner_diameter_m = Some(v.as_f64()).filter(|d| *d != 0.0)),
         },
         Parameter {
             name: "shaft_area_m2".into(),

@@ -7,6 +7,7 @@
 //! The `amb` and `controller` tables are carried here so that the file is
 //! one place, but are validated by their own modules.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -43,6 +44,12 @@ pub struct RotorSpec {
     pub operation: OperationSpec,
     pub unbalance: UnbalanceSpec,
     pub noise: NoiseSpec,
+    /// The white measurement noise a diagnosis assumes on recorded signals:
+    /// variance per sample \[m^2 or (m/s)^2\] by signal name (`d1_y`,
+    /// `d2_vz`), as `diagnose calibrate` estimates it. The plant ignores it
+    /// (its own measurement noise is `noise.disc_noise_m2_s`).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub measurement_noise: BTreeMap<String, f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -181,6 +188,7 @@ impl Default for RotorSpec {
             operation: OperationSpec::default(),
             unbalance: UnbalanceSpec::default(),
             noise: NoiseSpec::default(),
+            measurement_noise: BTreeMap::new(),
         }
     }
 }

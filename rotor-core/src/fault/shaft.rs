@@ -10,6 +10,10 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Result, RotorError};
 use crate::spec::{RotorSpec, Segment};
 
+/// A zone placed by its start that ends closer than this fraction of its
+/// length to a disc or shaft end is moved against it ([`ShaftFault::zone`]).
+pub const SLIVER: f64 = 0.25;
+
 /// Where a damage zone sits inside its segment (the paper's three places).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -208,7 +212,8 @@ impl ShaftFault {
 
     /// The zone `[start, end]` on the shaft of `spec` \[m\], snapped to a
     /// disc or shaft end closer than 1e-9 of the shaft length (so that
-    /// "near-right" ends exactly at its disc and no sliver element appears).
+    /// "near-right" ends exactly at its disc), and a zone placed by its start
+    /// moved against a disc or shaft end closer than [`SLIVER`] of its length.
     /// Refuses a zone off the shaft, over a disc, or filling a whole part.
     pub fn zone(&self, spec: &RotorSpec) -> Result<(f64, f64)> {
         let length = spec.shaft.length_m;
@@ -249,7 +254,37 @@ impl ShaftFault {
                 .find(|s| (s - v).abs() <= tol)
                 .unwrap_or(v)
         };
-        let (a, b) = (snap(a), snap(b));
+        let (mut a, mut b) = (snap(a), snap(b));
+        if matches!(self.validate()?, Placement::Start { .. }) {
+            // A zone that ends closer than SLIVER x its length to a disc or
+            // a shaft end is moved against it (its length kept): the healthy
+            // sliver element between would be thousands of times stiffer than
+            // its neighbours (the closed loop's eigenvalues then go wrong), and
+            // no measurement tells a zone 1 mm from a disc from one against it.
+            let gap = SLIVER * self.length_m;
+            if let Some(s) = stations
+                .iter()
+                .copied()
+                .filter(|&s| s <= a)
+                .reduce(f64::max)
+            {
+                if a - s > 0.0 && a - s < gap {
+                    b -= a - s;
+                    a = s;
+                }
+            }
+            if let Some(s) = stations
+                .iter()
+                .copied()
+                .filter(|&s| s >= b)
+                .reduce(f64::min)
+            {
+                if s - b > 0.0 && s - b < gap {
+                    a += s - b;
+                    b = s;
+                }
+            }
+        }
         if a < 0.0 || b > length {
             return Err(RotorError::invalid(
                 field,

@@ -58,6 +58,17 @@ impl RotorSpec {
         self.validate_faults()?;
         self.validate_run()?;
         self.bearings.validate()?;
+        for (name, &v) in &self.measurement_noise {
+            let field = format!("measurement_noise.{name}");
+            if !crate::closed_loop::LoopSignal::parse(name).is_some_and(|s| s.is_measurement()) {
+                return Err(RotorError::invalid(
+                    field,
+                    v,
+                    "is not a measured signal (d<1..4>_<y|z|vy|vz>)",
+                ));
+            }
+            non_negative(&field, v)?;
+        }
         self.amb.validate("amb")
     }
 
