@@ -1,7 +1,7 @@
 //! The compatibility equations Eq. (23)-(26), coefficients by least squares.
 //!
 //! For a stationary state `x' = A x + w`, `d/dtau R_xx(tau) = R_xx(tau) A^T`
-//! for `tau > 0` (DESIGN-NOTES 4): for the velocity `ydot_i` of disc `i` and
+//! for `tau > 0` (docs/design.md#ljapunov-oracle): for the velocity `ydot_i` of disc `i` and
 //! any measured reference signal `a`,
 //! `d/dtau R_{a ydot_i}(tau) = sum_j k_ij R_{a y_j}(tau) + sum_j c_ij R_{a ydot_j}(tau) + bearing terms`,
 //! the noise dropping out because future forces are uncorrelated with past

@@ -55,7 +55,7 @@ pub mod vr {
 const COEF_UNITS: [&str; 6] = ["1/s6", "1/s5", "1/s4", "1/s3", "1/s2", "1/s"];
 
 /// Default coefficients: the project's controller design
-/// (`rotor_core::controller::ControllerDesign::default()`, DESIGN-NOTES 3),
+/// (`rotor_core::controller::ControllerDesign::default()`, docs/design.md#controller),
 /// and the gains of the default rotor file (Table 2).
 pub fn default_transfer_function() -> TransferFunction6 {
     ControllerDesign::default().transfer_function()

@@ -6,7 +6,7 @@
 //! In: the four coil control currents [A] (axes y1, y4, z1, z4, held over
 //! each step). Out: y, z of the four discs [m], their velocities [m/s], the
 //! bearing-sensor displacements [m] (discs 1 and 4, plus sensor noise) and
-//! the shaft speed [rad/s] (DESIGN-NOTES section 5).
+//! the shaft speed [rad/s] (docs/design.md#fmu-signals).
 //!
 //! The parameters are the fields of the rotor file (`rotors/default.toml`,
 //! `rotor_core::spec::RotorSpec`) with the same defaults: variable `a_b` is

@@ -311,7 +311,7 @@ pub const AXES: [&str; 4] = ["y1", "y4", "z1", "z4"];
 /// Input: the four bearing displacements [m] (sensor gain `ks` inside `B_c`).
 /// Output: the four control currents [A] (amplifier gain `kp` inside `C_c`);
 /// the force per ampere `km_i` lives in the plant, so that the controller
-/// FMU outputs currents as DESIGN-NOTES section 5 asks.
+/// FMU outputs currents (docs/design.md#fmu-signals).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerStateSpace {
     /// 24 x 24.

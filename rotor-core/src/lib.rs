@@ -1,6 +1,7 @@
 //! Model core of a flexible rotor on active magnetic bearings (AMBs) with a
-//! shaft fault, after the paper in `shared/reference/` (equation numbers in
-//! comments refer to it).
+//! shaft fault, after *Mechanical Fault Diagnosis in a Flexible Rotor through
+//! Correlations Functions and Artificial Neural Network* (docs/design.md#the-paper;
+//! equation numbers in comments refer to it).
 //!
 //! No FFI lives here: the FMUs, the co-simulation master and `diagnose` all
 //! build on these types, so the physics exists exactly once.

@@ -293,7 +293,7 @@ fn human(
         )),
         _ => s.push_str("  no bending critical speed in the speed range\n"),
     }
-    s.push_str("  (DESIGN-NOTES 1 expects the first bending modes near the running speed; the lines above are what this model gives.)\n");
+    s.push_str("  (The paper's remark on the unbalance suggests first bending modes near the running speed, docs/design.md#first-bending-mode; the lines above are what this model gives.)\n");
     s
 }
 

@@ -1,4 +1,4 @@
-//! Finite-element rotor (DESIGN-NOTES section 2): Timoshenko shaft elements
+//! Finite-element rotor (docs/design.md#finite-elements): Timoshenko shaft elements
 //! with the damage of Eq. (13)-(14), rigid discs, the mesher, and assembly
 //! into `M q'' + (C + Omega G) q' + K q = f` (Eq. 9) with the DOF order of
 //! Eq. (10) (`[y, z, phi, theta]` per node, docs/conventions.md).
