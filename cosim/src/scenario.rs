@@ -10,14 +10,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Ordering {
-    /// Plant steps first; the controller then sees the plant's new outputs.
-    GaussSeidel,
-    /// Both step with the values of the start of the step.
-    Jacobi,
-}
+/// The order of the exchange within a communication step: the core's, so
+/// that a case and `rotor_core::stepper::SampledLoop` mean the same thing.
+pub use rotor_core::stepper::Ordering;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]

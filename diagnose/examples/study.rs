@@ -1,26 +1,29 @@
-//! Diagnosis rates over many noise seeds (issue 5): localization rate per
-//! paper case, false-alarm rate on healthy runs, and the smallest severity
-//! still localized. Run by `bash bench/diagnosis_study.sh` (minutes on two
-//! cores; too long for CI).
+//! Diagnosis rates over many noise seeds: location rate per paper case,
+//! shaft-vs-bearing confusion for AMB axis faults, false-alarm rate on
+//! healthy runs, and the smallest severity still located. Run by
+//! `python3 bench/diagnosis_study.py` (minutes on two cores; too long for CI).
 //!
 //! Each run is the model core's sampled loop (`RotorAmbSystem::sampled_loop`,
 //! Gauss-Seidel, h = 1e-4 s, recorded every 4th step), which the FMUs under
-//! `cosim` reproduce bit for bit (tests/python/test_fmu_equivalence.py), fed
-//! straight into the feature extraction instead of through CSV files: 300
-//! records of 100 s would be 60 GB of text.
+//! `cosim` reproduce bit for bit, fed straight into the feature extraction
+//! (`diagnose::synth::simulate_features`) instead of through CSV files.
+//! The model-based location is calibrated to the training runs, as
+//! `diagnose report --train-on-healthy` does.
 //!
 //!     cargo run --release -p diagnose --example study -- --seeds 20 --duration 100
 
 use std::time::Instant;
 
+use diagnose::calibrate::{calibrate, Options as CalibrationOptions};
 use diagnose::corr::Estimator;
 use diagnose::diagnosis::{bank_for, diagnose, from_msds, msds, Locate, LocateOptions};
 use diagnose::features::{table3, FeaturePlan, FeatureSpec, Planes, RunFeatures};
+use diagnose::oracle::Measurement;
 use diagnose::training::{parallel, train, TrainOptions};
-use rotor_core::fault::ShaftFault;
+use rotor_core::fault::{AmbFault, Axis, FaultPosition, ShaftFault, TrueFault};
 use rotor_core::spec::{PaperCase, Segment};
 use rotor_core::stepper::Ordering;
-use rotor_core::{Model, RotorAmbSystem, RotorSpec};
+use rotor_core::RotorSpec;
 use serde_json::json;
 
 const H: f64 = 1e-4;
@@ -30,51 +33,7 @@ struct Job {
     name: String,
     spec: RotorSpec,
     seed: u64,
-    /// (case, xi) of a fault; None: healthy.
-    truth: Option<(PaperCase, f64)>,
     group: &'static str,
-}
-
-fn simulate(
-    job: &Job,
-    duration: f64,
-    fspec: &FeatureSpec,
-    plan: &FeaturePlan,
-) -> Result<RunFeatures, String> {
-    let mut s = job.spec.clone();
-    s.noise.seed = job.seed;
-    let sys = RotorAmbSystem::from_spec(&s).map_err(|e| e.to_string())?;
-    let mut lp = sys
-        .sampled_loop(Model::Full, Ordering::GaussSeidel, H)
-        .map_err(|e| e.to_string())?;
-    let cols = diagnose::synth::columns();
-    let pick: Vec<usize> = plan
-        .signals
-        .iter()
-        .map(|sig| {
-            cols.iter()
-                .position(|c| c == sig || c.strip_prefix("controller.") == Some(sig.as_str()))
-                .ok_or(format!("no signal {sig}"))
-        })
-        .collect::<Result<_, _>>()?;
-    let mut corr = plan.correlator();
-    let steps = (duration / H).round() as u64;
-    let mut row = [0.0; 40];
-    let mut vals = vec![0.0; pick.len()];
-    for k in 1..=steps {
-        lp.step().map_err(|e| e.to_string())?;
-        if k % DECIMATION != 0 || lp.time() < fspec.skip_s - 1e-9 {
-            continue;
-        }
-        row[..16].copy_from_slice(&lp.plant.disc_signals());
-        row[16..].copy_from_slice(lp.controller.states());
-        for (v, &i) in vals.iter_mut().zip(&pick) {
-            *v = row[i];
-        }
-        corr.push(&vals);
-    }
-    let c = corr.finish().map_err(|e| e.to_string())?;
-    Ok(plan.features(fspec, &c, &job.name, DECIMATION as f64 * H))
 }
 
 fn arg(name: &str, default: f64) -> f64 {
@@ -84,6 +43,23 @@ fn arg(name: &str, default: f64) -> f64 {
         .and_then(|i| a.get(i + 1))
         .and_then(|v| v.parse().ok())
         .unwrap_or(default)
+}
+
+/// The bearing faults of the study: the two commonest AMB faults, a 10 %
+/// actuator loss and a 5 % probe gain drift, each on two axes.
+fn bearing_faults() -> Vec<AmbFault> {
+    let f = |axis, force_factor, sensor_gain| AmbFault {
+        axis,
+        force_factor,
+        sensor_gain,
+        sensor_offset_m: 0.0,
+    };
+    vec![
+        f(Axis::Y1, 0.9, 1.0),
+        f(Axis::Z4, 0.9, 1.0),
+        f(Axis::Y4, 1.0, 1.05),
+        f(Axis::Z1, 1.0, 1.05),
+    ]
 }
 
 fn main() {
@@ -114,7 +90,7 @@ fn main() {
                 segment,
                 PaperCase {
                     segment,
-                    position: rotor_core::fault::FaultPosition::Centre,
+                    position: FaultPosition::Centre,
                 }
                 .apply_healthy(&base),
             )
@@ -126,7 +102,6 @@ fn main() {
             name: format!("train-{k}-mesh-{}", mesh_of(k).0.name()),
             spec: mesh_of(k).1.clone(),
             seed: k,
-            truth: None,
             group: "train",
         })
         .collect();
@@ -137,7 +112,6 @@ fn main() {
                 name: format!("healthy-mesh-{}-{seed}", segment.name()),
                 spec: spec.clone(),
                 seed,
-                truth: None,
                 group: "paper",
             });
         }
@@ -146,8 +120,22 @@ fn main() {
                 name: format!("{case}-{seed}"),
                 spec: case.apply(&base),
                 seed,
-                truth: Some((case, PaperCase::XI)),
                 group: "paper",
+            });
+        }
+        for a in bearing_faults() {
+            let mut spec = meshes[0].1.clone();
+            spec.amb_fault = Some(a.clone());
+            let what = if a.force_factor != 1.0 {
+                "actuator"
+            } else {
+                "probe"
+            };
+            jobs.push(Job {
+                name: format!("bearing-{}-{what}-{seed}", a.axis.name()),
+                spec,
+                seed,
+                group: "bearing",
             });
         }
     }
@@ -178,7 +166,6 @@ fn main() {
                     name: format!("{case}-xi{xi}-{seed}"),
                     spec,
                     seed,
-                    truth: Some((*case, xi)),
                     group: "sweep",
                 });
             }
@@ -190,8 +177,13 @@ fn main() {
     );
     let t0 = Instant::now();
     let done = std::sync::atomic::AtomicUsize::new(0);
+    let clean = vec![vec![0.0; plan.signals.len()]];
     let feats: Vec<RunFeatures> = parallel(&jobs, threads, |j| {
-        let f = simulate(j, duration, &fspec, &plan).unwrap_or_else(|e| panic!("{}: {e}", j.name));
+        let f = diagnose::synth::simulate_features(
+            &j.spec, &j.name, j.seed, duration, H, DECIMATION, &fspec, &plan, &clean,
+        )
+        .unwrap_or_else(|e| panic!("{}: {e}", j.name))
+        .remove(0);
         let d = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
         if d.is_multiple_of(10) || d == jobs.len() {
             eprintln!(
@@ -213,7 +205,37 @@ fn main() {
         threads,
         ..TrainOptions::default()
     };
-    let model = train(&fspec, &train_feats, &names, &opts, Some(&base)).expect("training");
+    let nominal =
+        Measurement::clean(&fspec, DECIMATION as f64 * H).sampled(Some(H), Ordering::GaussSeidel);
+    let t_cal = Instant::now();
+    let cal = calibrate(
+        &base,
+        &fspec,
+        &nominal,
+        &train_feats,
+        &CalibrationOptions::default(),
+    )
+    .expect("calibration");
+    eprintln!(
+        "calibration: {:.1} s, z = {:.1}",
+        t_cal.elapsed().as_secs_f64(),
+        cal.z
+    );
+    let mut rotor = cal.rotor.clone();
+    rotor.measurement_noise.clear();
+    let measurement = Measurement {
+        noise_var: cal.noise_var.clone(),
+        ..nominal
+    };
+    let mut model = train(
+        &fspec,
+        &train_feats,
+        &names,
+        &opts,
+        Some((&rotor, &measurement)),
+    )
+    .expect("training");
+    model.calibration = Some(cal);
     let bank = bank_for(&model).expect("bank").expect("baseline");
     let by_model = LocateOptions {
         method: Locate::Model,
@@ -223,31 +245,53 @@ fn main() {
         method: Locate::Msd,
         ..LocateOptions::default()
     };
-    let mut rows = Vec::new();
-    for (j, f) in jobs.iter().zip(&feats).filter(|(j, _)| j.group != "train") {
+    let tests: Vec<(&Job, &RunFeatures)> = jobs
+        .iter()
+        .zip(&feats)
+        .filter(|(j, _)| j.group != "train")
+        .collect();
+    let rows: Vec<serde_json::Value> = parallel(&tests, threads, |(j, f)| {
         let v = diagnose(&model, f, None, &by_model, Some(&bank)).expect("diagnose");
         let rule = from_msds(&model, &msds(&model, f), None, &by_msd, None);
+        let truth = j.spec.true_faults().expect("truth");
+        let shaft = truth.first().and_then(TrueFault::shaft);
+        let bearing = truth.first().and_then(TrueFault::bearing);
         let loc = v.location.as_ref();
-        rows.push(json!({
+        json!({
             "name": j.name, "group": j.group,
-            "mesh": j.spec.shaft.elements_per_segment.clone(),
-            "true_segment": j.truth.map(|(c, _)| c.segment.index() + 1),
-            "true_position": j.truth.map(|(c, _)| c.position.name()),
-            "true_xi": j.truth.map(|(_, xi)| xi),
+            "mesh": j.spec.shaft.elements_per_segment,
+            "true_kind": truth.first().map(TrueFault::kind),
+            "true_segment": shaft.and_then(|s| s.segment).map(|s| s.index() + 1),
+            "true_position": shaft.and_then(|s| s.position).map(|p| p.name()),
+            "true_centre_m": shaft.map(|s| s.centre_m),
+            "true_xi": shaft.map(|s| s.xi_b),
+            "true_axis": bearing.map(|b| b.axis),
             "detected": v.faulty,
-            "segment": loc.map(|l| l.segment),
+            "kind": v.kind.filter(|_| v.faulty),
+            "segment": loc.map(|l| l.segment.index() + 1),
             "position": loc.map(|l| l.position.name()),
-            "xi_estimate": v.model_fit.as_ref().filter(|_| v.faulty).map(|m| m.hypotheses[0].xi),
-            "msd_rule_segment": rule.location.as_ref().map(|l| l.segment),
+            "position_m": loc.and_then(|l| l.position_m),
+            "position_sd_m": loc.and_then(|l| l.position_sd_m),
+            "xi_estimate": v.model_fit.as_ref().filter(|_| v.faulty && loc.is_some()).and_then(|m| m.xi()),
+            "axis": v.bearing.as_ref().map(|b| b.axis),
+            "component": v.bearing.as_ref().map(|b| b.component),
+            "factor": v.bearing.as_ref().map(|b| b.factor),
+            "msd_rule_segment": rule.location.as_ref().map(|l| l.segment.index() + 1),
             "msd_rule_position": rule.location.as_ref().map(|l| l.position.name()),
             "msd": v.networks.iter().map(|n| n.msd).collect::<Vec<_>>(),
             "nn_alarm": v.networks.iter().any(|n| n.alarm),
             "model_alarm": v.model_alarm,
             "model_p": v.model_fit.as_ref().map(|m| m.p_value),
             "model_statistic": v.model_fit.as_ref().map(|m| m.statistic),
-        }));
-    }
-    let out = json!({"seeds": seeds, "sweep_seeds": sweep_seeds, "duration_s": duration, "train_runs": n_train, "wall_s": t0.elapsed().as_secs_f64(), "kappa": model.signature.as_ref().map(|s| s.kappa), "runs": rows});
+        })
+    });
+    let out = json!({
+        "seeds": seeds, "sweep_seeds": sweep_seeds, "duration_s": duration, "train_runs": n_train,
+        "wall_s": t0.elapsed().as_secs_f64(),
+        "kappa": model.signature.as_ref().map(|s| s.kappa),
+        "calibration": model.calibration,
+        "runs": rows,
+    });
     println!("{}", serde_json::to_string_pretty(&out).expect("json"));
     eprintln!("study: {:.0} s", t0.elapsed().as_secs_f64());
 }

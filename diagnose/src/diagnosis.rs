@@ -35,14 +35,14 @@
 //! verdict names the disc, gives the mirrored location across it as the
 //! alternative, and halves the confidence.
 
-use rotor_core::fault::FaultPosition;
+use rotor_core::fault::{FaultKind, FaultPosition};
 use rotor_core::spec::Segment;
 use serde::Serialize;
 
 use crate::error::Result;
 use crate::features::RunFeatures;
 use crate::model::Model;
-use crate::signature::{self, Bank, ModelFit};
+use crate::signature::{self, Bank, BearingEstimate, Component, ModelFit, Suspect};
 
 pub const NEAR_SHARE: f64 = 0.65;
 pub const AMBIGUOUS: f64 = 0.8;
@@ -91,11 +91,15 @@ pub struct NetResult {
 #[derive(Debug, Clone, Serialize)]
 pub struct Location {
     pub segment: Segment,
+    /// The paper's place (for the model-based fit: the nearest to `position_m`).
     pub position: FaultPosition,
-    /// `d_l / (d_l + d_r)`.
+    /// `d_l / (d_l + d_r)` (the MSD rule).
     pub left_share: f64,
     /// `d_l + d_r` (relative excesses over the typical healthy MSDs).
     pub score: f64,
+    /// Model-based fit: the zone's centre [m] and its standard error.
+    pub position_m: Option<f64>,
+    pub position_sd_m: Option<f64>,
 }
 
 impl Location {
@@ -121,6 +125,8 @@ impl Location {
             position,
             left_share: 1.0 - self.left_share,
             score: self.score,
+            position_m: None,
+            position_sd_m: None,
         })
     }
 
@@ -128,14 +134,18 @@ impl Location {
         self.segment.name()
     }
 
-    /// E.g. `s2, near its left disc d2`.
+    /// E.g. `s2, near its left disc d2` (and `at 0.162 +- 0.004 m`).
     pub fn describe(&self) -> String {
         let s = self.segment.index() + 1;
         let (l, r) = (s, s + 1);
-        match self.position {
+        let place = match self.position {
             FaultPosition::NearLeft => format!("s{s}, near its left disc d{l}"),
             FaultPosition::Centre => format!("s{s}, centre (between d{l} and d{r})"),
             FaultPosition::NearRight => format!("s{s}, near its right disc d{r}"),
+        };
+        match (self.position_m, self.position_sd_m) {
+            (Some(x), Some(sd)) => format!("{place}, zone centre at {x:.3} +- {sd:.3} m"),
+            _ => place,
         }
     }
 }
@@ -148,8 +158,12 @@ pub struct Verdict {
     pub false_alarm: f64,
     /// Bonferroni-adjusted tail probability of the largest deviation.
     pub p_value: f64,
-    /// `None` when healthy.
+    /// What is broken (`None` when healthy).
+    pub kind: Option<FaultKind>,
+    /// Where, for a shaft fault (`None` when healthy or for a bearing fault).
     pub location: Option<Location>,
+    /// Which axis and part, for a bearing fault (model-based fit only).
+    pub bearing: Option<BearingEstimate>,
     /// Another pair nearly as likely (see the module doc).
     pub alternative: Option<Location>,
     /// `(1 - p) x share`; 0 when healthy.
@@ -166,41 +180,71 @@ pub struct Verdict {
 
 impl Verdict {
     pub fn summary(&self) -> String {
-        match &self.location {
-            None => format!(
-                "healthy (no network above its threshold; p = {:.3})",
+        let model_based = self.method == Locate::Model && self.model_fit.is_some();
+        let mut s = match (&self.location, &self.bearing) {
+            (_, Some(b)) => format!(
+                "FAULT in bearing {} ({} {} ~ {:.3} +- {:.3}; confidence {:.2}, p = {:.2e})",
+                b.axis.name(),
+                b.component.name(),
+                match b.component {
+                    Component::Actuator => "force factor",
+                    Component::Probe => "gain",
+                },
+                b.factor,
+                b.factor_sd,
+                self.confidence,
                 self.p_value
             ),
-            Some(l) => {
+            (Some(l), None) => {
                 let mut s = format!(
                     "FAULT in {} (confidence {:.2}, p = {:.2e})",
                     l.describe(),
                     self.confidence,
                     self.p_value
                 );
-                let model_based = self.method == Locate::Model && self.model_fit.is_some();
-                if let (true, Some(h)) = (
-                    model_based,
-                    self.model_fit.as_ref().and_then(|f| f.hypotheses.first()),
-                ) {
-                    s.push_str(&format!(", severity: xi ~ {:.2} over L_d = 0.02 m", h.xi));
-                }
-                if let Some(a) = &self.alternative {
-                    if model_based {
-                        s.push_str(&format!("; runner-up {}", a.describe()));
-                    } else if l.mirrored().is_some() {
-                        s.push_str(&format!(
-                            "; next to inner disc d{}, equally {}",
-                            l.near_disc().unwrap_or(0),
-                            a.describe()
-                        ));
-                    } else {
-                        s.push_str(&format!("; also consistent with {}", a.describe()));
+                if let (true, Some(f)) = (model_based, self.model_fit.as_ref()) {
+                    match f.shaft.as_ref().filter(|e| e.length_resolved) {
+                        Some(e) => s.push_str(&format!(
+                            ", severity: xi ~ {:.2} over L_d = {} m",
+                            e.xi, e.length_m
+                        )),
+                        None => {
+                            if let Some(xi) = f.xi() {
+                                s.push_str(&format!(", severity: xi ~ {xi:.2} over L_d = 0.02 m"));
+                            }
+                        }
                     }
                 }
                 s
             }
+            (None, None) => {
+                return format!(
+                    "healthy (no network above its threshold; p = {:.3})",
+                    self.p_value
+                )
+            }
+        };
+        match (model_based, &self.alternative) {
+            (true, _) => {
+                if let Some(a) = self.model_fit.as_ref().and_then(|f| f.alternative.as_ref()) {
+                    if a.equal {
+                        s.push_str(&format!("; equally {}", a.suspect.describe()));
+                    } else {
+                        s.push_str(&format!("; runner-up {}", a.suspect.describe()));
+                    }
+                }
+            }
+            (false, Some(a)) => match &self.location {
+                Some(l) if l.mirrored().is_some() => s.push_str(&format!(
+                    "; next to inner disc d{}, equally {}",
+                    l.near_disc().unwrap_or(0),
+                    a.describe()
+                )),
+                _ => s.push_str(&format!("; also consistent with {}", a.describe())),
+            },
+            (false, None) => {}
         }
+        s
     }
 }
 
@@ -220,6 +264,8 @@ fn locate(d: &[f64], pair: usize, near_share: f64) -> Location {
         position,
         left_share,
         score,
+        position_m: None,
+        position_sd_m: None,
     }
 }
 
@@ -234,7 +280,8 @@ pub fn msds(model: &Model, run: &RunFeatures) -> Vec<f64> {
 }
 
 /// The verdict on one run's features. `false_alarm` overrides the model's;
-/// `bank` (the oracle for the model's features) enables `--locate model`.
+/// `bank` (the oracle for the model's features) enables `--locate model`,
+/// whose best hypothesis is refined against the oracle when the run is faulty.
 pub fn diagnose(
     model: &Model,
     run: &RunFeatures,
@@ -243,16 +290,28 @@ pub fn diagnose(
     bank: Option<&Bank>,
 ) -> Result<Verdict> {
     let fit = match (bank, &model.signature) {
-        (Some(b), Some(base)) => Some(signature::fit(b, base, &model.features, run)?),
+        (Some(b), Some(base)) => Some(signature::fit(b, base, run)?),
         _ => None,
     };
-    Ok(from_msds(model, &msds(model, run), false_alarm, lo, fit))
+    let mut verdict = from_msds(model, &msds(model, run), false_alarm, lo, fit);
+    if verdict.faulty && lo.method == Locate::Model {
+        if let (Some(b), Some(base), Some(f)) = (bank, &model.signature, verdict.model_fit.as_mut())
+        {
+            signature::refine(b, base, f, run)?;
+            verdict.take_model_location();
+        }
+    }
+    Ok(verdict)
 }
 
 /// The oracle bank for a model, if it carries a healthy baseline.
 pub fn bank_for(model: &Model) -> Result<Option<Bank>> {
     match &model.signature {
-        Some(base) => Ok(Some(Bank::build(&base.rotor, &model.features, model.dt_s)?)),
+        Some(base) => Ok(Some(Bank::build(
+            &base.rotor,
+            &model.features,
+            &base.measurement(&model.features, model.dt_s),
+        )?)),
         None => Ok(None),
     }
 }
@@ -296,7 +355,9 @@ pub fn from_msds(
         faulty,
         false_alarm: alpha,
         p_value,
+        kind: None,
         location: None,
+        bearing: None,
         alternative: None,
         confidence: 0.0,
         share: 0.0,
@@ -334,25 +395,47 @@ pub fn from_msds(
     }
     verdict.msd_location = Some(best.clone());
     verdict.location = Some(best);
-    if lo.method == Locate::Model {
-        if let Some(fit) = &verdict.model_fit {
-            let as_location = |h: &signature::Hypothesis| Location {
-                segment: h.segment,
-                position: h.position,
-                left_share: f64::NAN,
-                score: fit.misfit_healthy - h.misfit,
-            };
-            let best = &fit.hypotheses[0];
-            verdict.location = Some(as_location(best));
-            verdict.confidence = (1.0 - p_value) * best.probability;
-            verdict.share = best.probability;
-            // The runner-up when it keeps at least a tenth of the best's odds.
-            verdict.alternative = fit
-                .hypotheses
-                .get(1)
-                .filter(|h| h.probability >= 0.1 * best.probability)
-                .map(as_location);
-        }
+    verdict.kind = Some(FaultKind::Shaft);
+    if lo.method == Locate::Model && verdict.model_fit.is_some() {
+        verdict.take_model_location();
     }
     verdict
+}
+
+impl Verdict {
+    /// The model-based fit's verdict (refined if [`signature::refine`] ran):
+    /// kind, place or bearing, confidence from the best hypothesis's probability.
+    fn take_model_location(&mut self) {
+        let Some(fit) = &self.model_fit else { return };
+        let best = &fit.hypotheses[0];
+        self.kind = Some(fit.kind);
+        self.confidence = (1.0 - self.p_value) * best.probability;
+        self.share = best.probability;
+        self.alternative = None;
+        match best.suspect {
+            Suspect::Shaft { segment, centre_m } => {
+                let (x, sd, position) = match &fit.shaft {
+                    Some(e) => (e.position_m, Some(e.position_sd_m), e.position),
+                    None => (
+                        centre_m,
+                        None,
+                        best.paper_position.unwrap_or(FaultPosition::Centre),
+                    ),
+                };
+                self.location = Some(Location {
+                    segment,
+                    position,
+                    left_share: f64::NAN,
+                    score: fit.misfit_healthy - best.misfit,
+                    position_m: Some(x),
+                    position_sd_m: sd,
+                });
+                self.bearing = None;
+            }
+            Suspect::Bearing { .. } => {
+                self.location = None;
+                self.bearing = fit.bearing.clone();
+            }
+        }
+    }
 }

@@ -2,7 +2,7 @@
 //! one lag to the output correlation at the same lag, and their extraction
 //! from a run.
 //!
-//! Reading of Table 3 (DESIGN-NOTES 6): A2's and A3's last inputs are the
+//! Reading of Table 3 (docs/design.md#table-3): A2's and A3's last inputs are the
 //! velocity autocorrelations `R_y2dot y2dot`, `R_y3dot y3dot` (Eq. 24-25);
 //! `x_ijc` is controller state `j` of axis `y_i` (FMU `x_y1_j`, `x_y4_j`).
 //! `R_ab(tau) = E{a(t) b(t + tau)}`. With planes `yz`, every correlation is
@@ -129,7 +129,7 @@ pub fn term(a: Sig, b: Sig, planes: Planes) -> Term {
     }
 }
 
-/// Table 3, read as DESIGN-NOTES 6 says.
+/// Table 3, read as docs/design.md#table-3 says.
 pub fn table3(planes: Planes) -> Vec<NetworkDef> {
     use Sig::{V, X, Y};
     let t = |a, b| term(a, b, planes);
@@ -231,6 +231,16 @@ pub struct RunFeatures {
     pub n: usize,
     /// Per network, in the order of [`FeatureSpec::networks`].
     pub nets: Vec<NetSamples>,
+    /// The model-based location's vector ([`crate::oracle::Layout`]): the
+    /// networks' terms averaged over the planes, then their y-z differences.
+    pub model: Vec<f64>,
+    /// The plant's spin speed [rad/s] as its sidecar recorded it (`None`
+    /// without one): the operating point the oracle must be built for.
+    pub speed_rad_s: Option<f64>,
+    /// The master's communication step [s] and ordering, as recorded (the
+    /// oracle then predicts the sampled loop, not the continuous one).
+    pub step_s: Option<f64>,
+    pub ordering: rotor_core::stepper::Ordering,
 }
 
 /// Streams a run once and computes the correlations of `pairs`. A record
@@ -348,11 +358,16 @@ impl FeaturePlan {
                 y: (0..spec.lags).map(|k| value(&net.output, k)).collect(),
             })
             .collect();
+        let index = |s: &str| self.index[s];
         RunFeatures {
             name: name.to_string(),
             dt,
             n: c.n,
             nets,
+            model: crate::oracle::Layout::new(spec).of_correlations(c, &index, spec.decimate),
+            speed_rad_s: None,
+            step_s: None,
+            ordering: rotor_core::stepper::Ordering::GaussSeidel,
         }
     }
 }
@@ -369,5 +384,11 @@ pub fn extract(run: &Run, map: &ColumnMap, spec: &FeatureSpec) -> Result<RunFeat
         spec.skip_s,
         2 * (plan.options.max_lag + 1),
     )?;
-    Ok(plan.features(spec, &c, &run.name, axis.dt))
+    let mut f = plan.features(spec, &c, &run.name, axis.dt);
+    if let Some(side) = &run.sidecar {
+        f.speed_rad_s = side.plant.as_ref().map(|p| p.operation.speed_rad_s);
+        f.step_s = side.step_s;
+        f.ordering = side.ordering;
+    }
+    Ok(f)
 }

@@ -13,6 +13,7 @@
 //! with code 2 (clap's own usage errors exit 2 as well). Nothing here
 //! panics on user input.
 
+pub mod calibrate;
 pub mod commands;
 pub mod common;
 pub mod compat;
@@ -24,6 +25,7 @@ pub mod features;
 pub mod model;
 pub mod nn;
 pub mod npy;
+pub mod oracle;
 pub mod plot;
 pub mod runargs;
 pub mod signature;
@@ -68,6 +70,8 @@ pub enum Command {
     Export(commands::export::Args),
     /// Sample correlations R_ab(tau) = E{a(t) b(t+tau)} of a run's signals, with Bartlett standard errors.
     Correlate(commands::correlate::Args),
+    /// Fit the rotor model to healthy runs (stiffness, masses, AMB constant, damping, noise); write the calibrated rotor file.
+    Calibrate(commands::calibrate::Args),
     /// Train the networks A1..A4 (Table 3) on healthy runs; write the model with its detection thresholds.
     Train(commands::train::Args),
     /// MSD of each network on one run, threshold and verdict: healthy, or the faulty segment and position.
@@ -87,6 +91,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
         Command::Controller(a) => commands::controller::run(&a, out),
         Command::Export(a) => commands::export::run(&a, out),
         Command::Correlate(a) => commands::correlate::run(&a, out),
+        Command::Calibrate(a) => commands::calibrate::run(&a, out),
         Command::Train(a) => commands::train::run(&a, out),
         Command::Detect(a) => commands::detect::run(&a, out),
         Command::Report(a) => commands::report::run(&a, out),

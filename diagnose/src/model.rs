@@ -12,7 +12,9 @@ use crate::nn::{Fit, LmOptions, Mlp, Normalizer};
 use crate::stats;
 
 pub const FORMAT: &str = "rotor-amb-diagnose-model";
-pub const VERSION: u32 = 1;
+/// 2: the model-based location's model vector gained the plane differences,
+/// bearing candidates and a calibrated, measured basis.
+pub const VERSION: u32 = 2;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Model {
@@ -29,6 +31,10 @@ pub struct Model {
     /// models written before it existed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub signature: Option<crate::signature::Baseline>,
+    /// How the baseline's rotor was calibrated to the training runs
+    /// (`None`: the rotor file as it is).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<crate::calibrate::Calibration>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -208,6 +214,25 @@ impl Model {
             .map_err(|e| Error::model(path, e.to_string()))?
             + "\n";
         std::fs::write(path, text).map_err(|e| Error::io(path, e))
+    }
+
+    /// The spin speed the model-based location was built for [rad/s].
+    pub fn speed_rad_s(&self) -> Option<f64> {
+        self.signature
+            .as_ref()
+            .map(|b| b.rotor.operation.speed_rad_s)
+    }
+
+    /// Refuses a run whose sidecar records another speed than the model's
+    /// training runs (its oracle is built for one operating point).
+    pub fn check_speed(&self, run: &Path, speed: Option<f64>) -> Result<()> {
+        match (speed, self.speed_rad_s()) {
+            (Some(s), Some(m)) if ((s - m) / m.max(1.0)).abs() > 1e-9 => Err(Error::data(
+                run,
+                format!("the plant ran at {s} rad/s, the model was built for {m} rad/s (its training runs' speed): train a model at this operating point"),
+            )),
+            _ => Ok(()),
+        }
     }
 
     /// Refuses a run sampled at another rate than the training runs.

@@ -5,6 +5,9 @@ use std::path::{Path, PathBuf};
 
 use rotor_core::RotorSpec;
 
+use crate::calibrate::{calibrate, Calibration, Options as CalibrationOptions};
+use crate::oracle::Measurement;
+
 use crate::corr::Estimator;
 use crate::data::{runs_at, ColumnMap, Run};
 use crate::diagnosis::{Locate, LocateOptions};
@@ -145,8 +148,9 @@ impl LocateArgs {
     }
 }
 
-/// `--rotor` of the training commands: the rotor model behind the
-/// model-based location's baseline.
+/// `--rotor`, `--no-baseline`, `--no-calibrate`, `--speed` of the training
+/// commands: the rotor model behind the model-based location's baseline,
+/// calibrated to the healthy runs and at their speed.
 #[derive(Debug, Clone, clap::Args)]
 pub struct BaselineArgs {
     /// Rotor file (TOML) the model-based location predicts from. Default:
@@ -156,6 +160,20 @@ pub struct BaselineArgs {
     /// Train the networks only (no model-based location baseline).
     #[arg(long)]
     pub no_baseline: bool,
+    /// Use the rotor file as it is: no calibration to the healthy runs.
+    #[arg(long)]
+    pub no_calibrate: bool,
+    /// Spin speed of the runs [rad/s], for runs whose sidecar does not record
+    /// it (a recorded speed that differs is refused).
+    #[arg(long, value_name = "RAD_S", value_parser = crate::common::parse_speed)]
+    pub speed: Option<f64>,
+}
+
+/// The oracle's rotor and measurement, and the calibration that made them.
+pub struct Basis {
+    pub rotor: RotorSpec,
+    pub measurement: Measurement,
+    pub calibration: Option<Calibration>,
 }
 
 impl BaselineArgs {
@@ -170,4 +188,110 @@ impl BaselineArgs {
         .spec()
         .map(Some)
     }
+
+    /// The basis of the model-based location for training runs `runs`
+    /// (`paths` name them in messages): the rotor file at the runs' speed
+    /// (never silently the file's), calibrated to them unless `--no-calibrate`.
+    pub fn basis(
+        &self,
+        spec: &FeatureSpec,
+        runs: &[RunFeatures],
+        paths: &[String],
+    ) -> Result<Option<Basis>> {
+        let Some(mut rotor) = self.rotor()? else {
+            return Ok(None);
+        };
+        rotor.operation.speed_rad_s = operating_speed(runs, paths, self.speed)?;
+        let base = Measurement::of_rotor(spec, &rotor, runs[0].dt)
+            .sampled(sampled_loop(runs, paths)?, runs[0].ordering);
+        if self.no_calibrate {
+            return Ok(Some(Basis {
+                measurement: base,
+                rotor,
+                calibration: None,
+            }));
+        }
+        let cal = calibrate(&rotor, spec, &base, runs, &CalibrationOptions::default())?;
+        let mut rotor = cal.rotor.clone();
+        rotor.measurement_noise.clear();
+        Ok(Some(Basis {
+            measurement: Measurement {
+                noise_var: cal.noise_var.clone(),
+                ..base
+            },
+            rotor,
+            calibration: Some(cal),
+        }))
+    }
+}
+
+/// Relative difference below which two speeds are the same operating point.
+const SAME_SPEED: f64 = 1e-9;
+
+/// The one spin speed of `runs` [rad/s]: what their sidecars recorded, or
+/// `given` (`--speed`) for runs without. Runs at different speeds, a
+/// `--speed` that contradicts a record, or no speed at all are refused,
+/// naming the runs.
+pub fn operating_speed(runs: &[RunFeatures], paths: &[String], given: Option<f64>) -> Result<f64> {
+    let mut first: Option<(f64, &str)> = None;
+    for (r, p) in runs.iter().zip(paths) {
+        let speed = match (r.speed_rad_s, given) {
+            (Some(s), Some(g)) if ((s - g) / g.max(1.0)).abs() > SAME_SPEED => {
+                return Err(Error::Diagnosis(format!(
+                    "{p}: its sidecar records the plant at {s} rad/s, but --speed {g} was given"
+                )))
+            }
+            (Some(s), _) => s,
+            (None, Some(g)) => g,
+            (None, None) => {
+                return Err(Error::Diagnosis(format!(
+                    "{p}: no sidecar records the plant's speed; give it with --speed RAD_S (the model-based location is built for the runs' operating point, not the rotor file's)"
+                )))
+            }
+        };
+        match first {
+            None => first = Some((speed, p)),
+            Some((s0, p0)) if ((speed - s0) / s0.max(1.0)).abs() > SAME_SPEED => {
+                return Err(Error::Diagnosis(format!(
+                    "the runs are at different speeds: {p0} at {s0} rad/s, {p} at {speed} rad/s; train one model per operating point"
+                )))
+            }
+            _ => {}
+        }
+    }
+    first
+        .map(|(s, _)| s)
+        .ok_or_else(|| Error::Diagnosis("no runs".into()))
+}
+
+/// The communication step of the sampled loop that made `runs`, if their
+/// sidecars record it (`None`: the oracle predicts the continuous loop).
+/// Runs of different steps or orderings are refused, naming them.
+pub fn sampled_loop(runs: &[RunFeatures], paths: &[String]) -> Result<Option<f64>> {
+    let (h0, o0, p0) = (runs[0].step_s, runs[0].ordering, &paths[0]);
+    for (r, p) in runs.iter().zip(paths).skip(1) {
+        let same = match (r.step_s, h0) {
+            (Some(a), Some(b)) => ((a - b) / b).abs() <= 1e-9,
+            (None, None) => true,
+            _ => false,
+        };
+        if !same || r.ordering != o0 {
+            return Err(Error::Diagnosis(format!(
+                "the runs come from different loops: {p0} with step {h0:?} s ({o0:?}), {p} with step {:?} s ({:?})",
+                r.step_s, r.ordering
+            )));
+        }
+    }
+    Ok(h0)
+}
+
+/// `--seed` and `--restarts` of the commands that train networks.
+#[derive(Debug, Clone, clap::Args)]
+pub struct TrainingArgs {
+    /// Seed of the networks' initialisations and of the validation split.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Initialisations per network; the best validation error is kept.
+    #[arg(long, default_value_t = 4)]
+    pub restarts: usize,
 }

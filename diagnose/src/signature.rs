@@ -6,22 +6,35 @@
 //! work for s1 and s3: the bearing discs d1, d4 are held by the AMBs, so a
 //! fault anywhere in s1 moves the correlations at d2 and d3 (A2, A3) far more
 //! than at d1 (A1), the pattern of a fault in s2 near d2. What tells the
-//! segments apart is the *shape* of the change across all correlations and
-//! lags, and that shape is what the Ljapunov oracle (Eq. 21) predicts.
+//! places apart is the *shape* of the change across all correlations and
+//! lags, and that shape is what the Ljapunov oracle (Eq. 21, [`crate::oracle`])
+//! predicts.
 //!
-//! Method. For each candidate fault `c` (the paper's nine: three segments x
-//! near-left, centre, near-right; L_d = 0.02 m, xi = 0.7) the oracle gives
-//! the change `delta_c` of every feature (the networks' correlation terms at
-//! every lag) against the healthy rotor. A run's change `d` is its features
-//! minus the mean of the healthy training runs (so the data, not the model,
-//! sets the baseline; the model only sets the direction). Per candidate, a
-//! generalised least-squares fit `d ~ s delta_c`, weighted by the inverse of
-//! the covariance of the feature estimates (Bartlett's formula on the
-//! oracle's correlations, all pairs of features), gives the scale `s >= 0`
-//! and the misfit `J_c`. The best candidate has the smallest misfit. Severity: the zone's compliance
-//! scales with `1/xi - 1`, so `xi_est = 1 / (1 + s (1/0.7 - 1))` (checked
-//! against the oracle at xi = 0.9: the effect is 0.256 of xi = 0.7's,
-//! compliance scaling predicts 0.259).
+//! Candidates. Shaft faults: a zone of L_d = 0.02 m and xi = 0.7 centred at
+//! each of [`SHAFT_GRID`] places along each segment, from against its left
+//! disc to against its right one (the paper's near-left, centre and
+//! near-right are three of them). Bearing faults: each AMB axis with its
+//! actuator at [`ACTUATOR_FACTOR`] of its force per ampere, or its probe at
+//! [`PROBE_GAIN`]. For each the oracle gives the change `delta_c` of the
+//! model vector against the healthy rotor.
+//!
+//! Fit. A run's change `d` is its features minus the mean of the healthy
+//! training runs (the data, not the model, set the baseline; the model sets
+//! the directions). Per candidate, a generalised least-squares fit
+//! `d ~ s delta_c`, weighted by the inverse covariance of the feature
+//! estimates (Bartlett's formula on the oracle's correlations), gives the
+//! scale `s` (>= 0 for shaft damage, which only weakens; signed for a
+//! bearing, whose gain may drift either way) and the misfit `J_c`. The best
+//! candidate has the smallest misfit. Then the best one is refined against
+//! the oracle itself: the zone's centre by a golden-section search inside
+//! its grid interval, its standard error from the misfit's curvature
+//! (`Delta J = 1`), the severity by re-linearising at the estimate (the
+//! change is not linear in xi), and the length where the misfit can tell
+//! one from another; a bearing fault's factor likewise.
+//!
+//! Severity: the zone's compliance scales with `1/xi - 1`, so a scale `s`
+//! of the xi = 0.7 candidate is `xi = 1 / (1 + s (1/0.7 - 1))` to first
+//! order; the refinement removes the first-order error.
 //!
 //! With the full covariance the misfits are chi-square: probabilities are
 //! `p_c ~ exp(-(J_c - J_min) / 2)`, and `J_0 - J_min` is a detection
@@ -30,22 +43,47 @@
 //! mesh) the healthy runs measure: `kappa`, their mean leave-one-out misfit
 //! per feature, scales the covariance (never below 1).
 
-use nalgebra::{DMatrix, DVector};
-use rotor_core::correlation::{output_correlations, stationary_covariance};
-use rotor_core::fault::FaultPosition;
+use nalgebra::DVector;
+use rotor_core::fault::shaft::{nearest_position, SLIVER};
+use rotor_core::fault::{AmbFault, Axis, FaultKind, FaultPosition, ShaftFault};
 use rotor_core::spec::{PaperCase, Segment};
-use rotor_core::{Model as FeModel, RotorAmbSystem, RotorSpec};
+use rotor_core::stepper::Ordering;
+use rotor_core::RotorSpec;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::features::{FeatureSpec, RunFeatures, Term};
+use crate::oracle::{predict, Layout, Measurement, Weight};
+use crate::training::parallel;
 
-/// xi of the candidate faults (the paper's).
+/// xi of the shaft candidates (the paper's).
 pub const CANDIDATE_XI: f64 = PaperCase::XI;
+/// Zone length of the shaft candidates [m] (the paper's).
+pub const CANDIDATE_LENGTH_M: f64 = PaperCase::DAMAGE_LENGTH_M;
+/// Shaft candidates per segment, equally spaced from against the left disc
+/// to against the right one (odd, so that the centre is one of them).
+pub const SHAFT_GRID: usize = 13;
+/// Force per ampere of a faulty actuator's candidate (a 10 % loss).
+pub const ACTUATOR_FACTOR: f64 = 0.9;
+/// Gain of a drifted probe's candidate (5 % too much).
+pub const PROBE_GAIN: f64 = 1.05;
 /// Elements per segment of the oracle's mesh: every candidate zone is an element.
 const ORACLE_ELEMENTS: usize = 3;
-/// Correlation horizon of the Bartlett sums [s] (the loop's correlation time is ~40 ms).
-const BARTLETT_HORIZON_S: f64 = 0.5;
+/// Alternative places within this misfit of the best are "equally" good.
+const EQUAL_MISFIT: f64 = 2.0;
+/// Rounds of position and severity in turn at most.
+const POSITION_PASSES: usize = 4;
+/// Steps of the severity re-linearisation.
+const SEVERITY_ITERATIONS: usize = 4;
+/// A length is told from the candidate's when its misfit is this much lower.
+const LENGTH_MISFIT: f64 = 4.0;
+/// Range of a refined bearing factor (beyond it the refinement stops: the
+/// loop's gain margins are about +20 / -10 dB).
+const FACTOR_RANGE: (f64, f64) = (0.35, 3.0);
+/// Smallest refined xi.
+const XI_RANGE: (f64, f64) = (0.05, 1.0);
+/// Lengths [m] tried against the candidate's.
+const LENGTHS_M: [f64; 2] = [0.01, 0.04];
 
 /// The unique correlation terms of the networks, first-seen order, and
 /// where each is found in [`RunFeatures`]: `(network, Some(input) | None = output)`.
@@ -67,7 +105,9 @@ pub fn terms(spec: &FeatureSpec) -> Vec<(Term, usize, Option<usize>)> {
     out
 }
 
-/// A run's features as one vector: term-major, lags within.
+/// A run's plane-averaged features as one vector: term-major, lags within
+/// (the first part of its model vector; the equations of `diagnose compat`
+/// use it).
 pub fn run_vector(spec: &FeatureSpec, run: &RunFeatures) -> Vec<f64> {
     let mut v = Vec::new();
     for (_, n, at) in terms(spec) {
@@ -82,152 +122,96 @@ pub fn run_vector(spec: &FeatureSpec, run: &RunFeatures) -> Vec<f64> {
     v
 }
 
-/// The oracle's expected feature vector ([`run_vector`] order) of a rotor
-/// sampled every `dt` seconds.
+/// The oracle's expectation of [`run_vector`] for a rotor sampled every `dt`
+/// seconds, without measurement noise.
 pub fn oracle_features(rotor: &RotorSpec, spec: &FeatureSpec, dt: f64) -> Result<Vec<f64>> {
-    Ok(oracle(rotor, spec, dt, false)?.0)
+    let mut f = predict(rotor, spec, &Measurement::clean(spec, dt), false)?.features;
+    f.truncate(Layout::new(spec).n_average_features());
+    Ok(f)
 }
 
-/// Oracle features of one rotor, and (if asked) the covariance of their
-/// estimates for one sample.
-fn oracle(
-    rotor: &RotorSpec,
-    spec: &FeatureSpec,
-    dt: f64,
-    with_cov: bool,
-) -> Result<(Vec<f64>, Option<DMatrix<f64>>)> {
-    let sys = RotorAmbSystem::from_spec(rotor)?;
-    let cl = sys.closed_loop(FeModel::Full, rotor.operation.speed_rad_s)?;
-    let q = &cl.b_force * sys.noise_intensity() * cl.b_force.transpose();
-    // Eq. (21)
-    let p = stationary_covariance(&cl.a, &q)?;
-    let signals = spec.signals();
-    let c = cl.output_matrix(&signals).map_err(|e| {
-        Error::Diagnosis(format!(
-            "model-based location: {e}: the rotor model has no counterpart"
-        ))
-    })?;
-    let idx = |s: &str| {
-        signals
-            .iter()
-            .position(|x| x == s)
-            .expect("term signal listed by FeatureSpec::signals")
-    };
-    let ts = terms(spec);
-    // R(tau) = C P e^{A^T tau} C^T, tau >= 0 (DESIGN-NOTES 4).
-    let r = output_correlations(&p, &cl.a, &c, spec.decimate as f64 * dt, spec.lags - 1);
-    let mut values = Vec::with_capacity(ts.len() * spec.lags);
-    for (t, _, _) in &ts {
-        for rk in &r {
-            values.push(
-                t.pairs
-                    .iter()
-                    .map(|(a, b)| rk[(idx(a), idx(b))])
-                    .sum::<f64>()
-                    / t.pairs.len() as f64,
-            );
-        }
-    }
-    let cov = if with_cov {
-        Some(feature_covariance(&cl.a, &p, &c, spec, dt, &ts, &idx))
-    } else {
-        None
-    };
-    Ok((values, cov))
+/// The part of a bearing axis a candidate blames.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Component {
+    /// The actuator: force per ampere (`amb_fault.force_factor`).
+    Actuator,
+    /// The probe: its gain (`amb_fault.sensor_gain`).
+    Probe,
 }
 
-/// Covariance of the feature estimates for one sample (divide by n for n
-/// samples), Gaussian processes (Bartlett 1946, via Isserlis):
-/// `cov(R_ab(k), R_cd(l)) = (1/n) sum_m [R_ac(m) R_bd(m + l - k) + R_ad(m + l + k) R_bc(m)]`,
-/// `m` over the correlation horizon; a term's planes are averaged.
-fn feature_covariance(
-    a: &DMatrix<f64>,
-    p: &DMatrix<f64>,
-    c: &DMatrix<f64>,
-    spec: &FeatureSpec,
-    dt: f64,
-    ts: &[(Term, usize, Option<usize>)],
-    idx: &dyn Fn(&str) -> usize,
-) -> DMatrix<f64> {
-    let l = spec.lags;
-    let dd = spec.decimate as isize;
-    let mh = (BARTLETT_HORIZON_S / dt).ceil() as isize;
-    let mt = mh + 2 * (l as isize - 1) * dd + 1;
-    let ns = c.nrows();
-    // seq[x * ns + y][m + mt] = R_xy(m), m in [-mt, mt].
-    let width = (2 * mt + 1) as usize;
-    let mut seq = vec![vec![0.0; width]; ns * ns];
-    for (m, r) in output_correlations(p, a, c, dt, mt as usize)
-        .iter()
-        .enumerate()
-    {
-        let m = m as isize;
-        for x in 0..ns {
-            for y in 0..ns {
-                seq[x * ns + y][(mt + m) as usize] = r[(x, y)];
-                seq[y * ns + x][(mt - m) as usize] = r[(x, y)];
+impl Component {
+    pub fn name(self) -> &'static str {
+        match self {
+            Component::Actuator => "actuator",
+            Component::Probe => "probe",
+        }
+    }
+
+    /// The candidate's factor (1 = healthy).
+    pub fn candidate_factor(self) -> f64 {
+        match self {
+            Component::Actuator => ACTUATOR_FACTOR,
+            Component::Probe => PROBE_GAIN,
+        }
+    }
+}
+
+/// What a candidate says is broken.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum Suspect {
+    /// A zone in `segment` centred at `centre_m` [m].
+    Shaft {
+        segment: Segment,
+        centre_m: f64,
+    },
+    Bearing {
+        axis: Axis,
+        component: Component,
+    },
+}
+
+impl Suspect {
+    pub fn kind(&self) -> FaultKind {
+        match self {
+            Suspect::Shaft { .. } => FaultKind::Shaft,
+            Suspect::Bearing { .. } => FaultKind::Bearing,
+        }
+    }
+
+    /// E.g. `s2 at 0.225 m` or `bearing y1 probe`.
+    pub fn describe(&self) -> String {
+        match self {
+            Suspect::Shaft { segment, centre_m } => {
+                format!("{} at {centre_m:.3} m", segment.name())
+            }
+            Suspect::Bearing { axis, component } => {
+                format!("bearing {} {}", axis.name(), component.name())
             }
         }
     }
-    let pairs: Vec<Vec<(usize, usize)>> = ts
-        .iter()
-        .map(|(t, _, _)| t.pairs.iter().map(|(a, b)| (idx(a), idx(b))).collect())
-        .collect();
-    let nf = ts.len() * l;
-    let mut cov = DMatrix::zeros(nf, nf);
-    let nl = l as isize;
-    for t1 in 0..ts.len() {
-        for t2 in t1..ts.len() {
-            let mut block = DMatrix::<f64>::zeros(l, l);
-            for &(pa, pb) in &pairs[t1] {
-                for &(pc, pd) in &pairs[t2] {
-                    // c1[j + l - 1] at lag difference j D, c2[i] at lag sum i D.
-                    // sum over m = -mh..=mh of R_x(m) R_y(m + shift): a dot
-                    // product of two windows of the sequences (most of a
-                    // bank's build, hence the vectorised one)
-                    let win = |x: usize, y: usize, shift: isize| {
-                        &seq[x * ns + y][(mt - mh + shift) as usize..=(mt + mh + shift) as usize]
-                    };
-                    let c1: Vec<f64> = (-(nl - 1)..nl)
-                        .map(|j| rotor_core::linalg::dot(win(pa, pc, 0), win(pb, pd, j * dd)))
-                        .collect();
-                    let c2: Vec<f64> = (0..2 * nl - 1)
-                        .map(|i| rotor_core::linalg::dot(win(pa, pd, i * dd), win(pb, pc, 0)))
-                        .collect();
-                    for k1 in 0..l {
-                        for k2 in 0..l {
-                            block[(k1, k2)] += c1[k2 + l - 1 - k1] + c2[k1 + k2];
-                        }
-                    }
-                }
-            }
-            block /= (pairs[t1].len() * pairs[t2].len()) as f64;
-            cov.view_mut((t1 * l, t2 * l), (l, l)).copy_from(&block);
-            if t2 != t1 {
-                cov.view_mut((t2 * l, t1 * l), (l, l))
-                    .copy_from(&block.transpose());
-            }
-        }
-    }
-    cov
 }
 
 /// One candidate fault and the change of the features it causes.
 #[derive(Debug, Clone)]
 pub struct Candidate {
-    pub segment: Segment,
-    pub position: FaultPosition,
+    pub suspect: Suspect,
     pub delta: Vec<f64>,
 }
 
-/// The oracle's predictions for a rotor, a feature set and a sampling
-/// interval, with the feature covariance factored for generalised least squares.
+/// The oracle's predictions for a rotor, a feature set and a measurement,
+/// with the feature covariance factored for generalised least squares.
 #[derive(Debug, Clone)]
 pub struct Bank {
+    /// The rotor the candidates are built on (its mesh refined so that every
+    /// candidate zone is an element, its faults removed).
+    pub rotor: RotorSpec,
+    pub spec: FeatureSpec,
+    pub measurement: Measurement,
     pub healthy: Vec<f64>,
     pub candidates: Vec<Candidate>,
-    /// Cholesky factor of the one-sample feature covariance (+ a ridge).
-    chol: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    weight: Weight,
     /// `Sigma^-1 delta_c` and `delta_c^T Sigma^-1 delta_c` per candidate.
     g: Vec<DVector<f64>>,
     b: Vec<f64>,
@@ -235,82 +219,179 @@ pub struct Bank {
     pub ridge: f64,
 }
 
+/// The centres of the shaft candidates of `segment` [m].
+fn shaft_grid(rotor: &RotorSpec, segment: Segment) -> Vec<f64> {
+    let (l, r) = segment_span(rotor, segment);
+    let (a, b) = (l + 0.5 * CANDIDATE_LENGTH_M, r - 0.5 * CANDIDATE_LENGTH_M);
+    (0..SHAFT_GRID)
+        .map(|k| a + (b - a) * k as f64 / (SHAFT_GRID - 1) as f64)
+        .collect()
+}
+
+fn segment_span(rotor: &RotorSpec, segment: Segment) -> (f64, f64) {
+    (
+        rotor.discs[segment.index()].position_m,
+        rotor.discs[segment.index() + 1].position_m,
+    )
+}
+
 impl Bank {
-    pub fn build(rotor: &RotorSpec, spec: &FeatureSpec, dt: f64) -> Result<Bank> {
+    pub fn build(rotor: &RotorSpec, spec: &FeatureSpec, measurement: &Measurement) -> Result<Bank> {
         let mut base = rotor.clone();
         base.fault = None;
+        base.amb_fault = None;
         for e in &mut base.shaft.elements_per_segment {
             *e = (*e).max(ORACLE_ELEMENTS);
         }
-        let (healthy, cov) = oracle(&base, spec, dt, true)?;
-        let cov = cov.expect("asked for");
-        let mut candidates = Vec::new();
-        for case in PaperCase::all() {
-            let mut s = base.clone();
-            s.fault = Some(case.fault());
-            let (v, _) = oracle(&s, spec, dt, false)?;
-            candidates.push(Candidate {
-                segment: case.segment,
-                position: case.position,
-                delta: v.iter().zip(&healthy).map(|(a, b)| a - b).collect(),
+        let healthy = predict(&base, spec, measurement, true)?;
+        let cov = healthy.covariance.expect("asked for");
+        let healthy = healthy.features;
+        let mut suspects = Vec::new();
+        for segment in Segment::ALL {
+            for centre_m in shaft_grid(&base, segment) {
+                suspects.push(Suspect::Shaft { segment, centre_m });
+            }
+        }
+        if spec.planes == crate::features::Planes::Yz {
+            // One plane alone cannot tell y1 from z1: bearing candidates need both.
+            for axis in Axis::ALL {
+                for component in [Component::Actuator, Component::Probe] {
+                    suspects.push(Suspect::Bearing { axis, component });
+                }
+            }
+        }
+        let mut bank = Bank {
+            rotor: base,
+            spec: spec.clone(),
+            measurement: measurement.clone(),
+            healthy,
+            candidates: Vec::new(),
+            weight: Weight::new(&cov)?,
+            g: Vec::new(),
+            b: Vec::new(),
+            ridge: 0.0,
+        };
+        bank.ridge = bank.weight.ridge;
+        let threads = crate::runargs::threads();
+        let deltas: Vec<Result<Vec<f64>>> =
+            parallel(&suspects, threads, |s| bank.delta(s, None, None));
+        for (suspect, delta) in suspects.into_iter().zip(deltas) {
+            bank.candidates.push(Candidate {
+                suspect,
+                delta: delta?,
             });
         }
-        // The features are nearly dependent (neighbouring lags, the same modes
-        // in every signal): the smallest ridge that factors, from 1e-8.
-        let scale = cov.diagonal().mean();
-        let mut ridge = 1e-8;
-        let chol = loop {
-            let mut m = cov.clone();
-            for i in 0..m.nrows() {
-                m[(i, i)] += ridge * scale;
-            }
-            if let Some(l) = rotor_core::linalg::cholesky_lower(&m) {
-                break nalgebra::Cholesky::pack_dirty(l);
-            }
-            ridge *= 10.0;
-            if ridge > 1.0 {
-                return Err(Error::Diagnosis(
-                    "model-based location: the feature covariance does not factor".into(),
-                ));
-            }
-        };
-        let g: Vec<DVector<f64>> = candidates
+        let gs: Vec<DVector<f64>> = parallel(&bank.candidates, threads, |c| {
+            bank.weight.solve(&DVector::from_column_slice(&c.delta))
+        });
+        bank.b = bank
+            .candidates
             .iter()
-            .map(|c| chol.solve(&DVector::from_column_slice(&c.delta)))
-            .collect();
-        let b = candidates
-            .iter()
-            .zip(&g)
+            .zip(&gs)
             .map(|(c, g)| DVector::from_column_slice(&c.delta).dot(g))
             .collect();
-        Ok(Bank {
-            healthy,
-            candidates,
-            chol,
-            g,
-            b,
-            ridge,
-        })
+        bank.g = gs;
+        Ok(bank)
     }
 
     pub fn n_features(&self) -> usize {
         self.healthy.len()
     }
 
+    /// The rotor with `suspect` at `severity` (xi of a shaft zone of
+    /// `length` m, or the bearing's factor; `None`: the candidate's).
+    pub fn faulty_rotor(
+        &self,
+        suspect: &Suspect,
+        severity: Option<f64>,
+        length_m: Option<f64>,
+    ) -> RotorSpec {
+        let mut s = self.rotor.clone();
+        match *suspect {
+            Suspect::Shaft { segment, centre_m } => {
+                let xi = severity.unwrap_or(CANDIDATE_XI);
+                let length = length_m.unwrap_or(CANDIDATE_LENGTH_M);
+                let (l, r) = segment_span(&s, segment);
+                // The paper's three places exactly as the paper places them.
+                let paper = FaultPosition::ALL.into_iter().find(|p| {
+                    (p.zone_start(l, r, length) + 0.5 * length - centre_m).abs()
+                        <= 1e-12 * s.shaft.length_m
+                });
+                s.fault = Some(match paper {
+                    Some(p) => ShaftFault::paper(segment, p, length, xi),
+                    None => ShaftFault::at_start(centre_m - 0.5 * length, length, xi),
+                });
+            }
+            Suspect::Bearing { axis, component } => {
+                let f = severity.unwrap_or(component.candidate_factor());
+                let mut a = AmbFault {
+                    axis,
+                    force_factor: 1.0,
+                    sensor_gain: 1.0,
+                    sensor_offset_m: 0.0,
+                };
+                match component {
+                    Component::Actuator => a.force_factor = f,
+                    Component::Probe => a.sensor_gain = f,
+                }
+                s.amb_fault = Some(a);
+            }
+        }
+        s
+    }
+
+    /// The oracle's change of the model vector for `suspect` (see [`Self::faulty_rotor`]).
+    pub fn delta(
+        &self,
+        suspect: &Suspect,
+        severity: Option<f64>,
+        length_m: Option<f64>,
+    ) -> Result<Vec<f64>> {
+        let v = predict(
+            &self.faulty_rotor(suspect, severity, length_m),
+            &self.spec,
+            &self.measurement,
+            false,
+        )?
+        .features;
+        Ok(v.iter().zip(&self.healthy).map(|(a, b)| a - b).collect())
+    }
+
     /// `d^T Sigma1^-1 d` and `g_c^T d` for a change `d`.
     fn project(&self, d: &[f64]) -> (f64, Vec<f64>) {
         let dv = DVector::from_column_slice(d);
-        let j = dv.dot(&self.chol.solve(&dv));
+        let j = dv.dot(&self.weight.solve(&dv));
         (j, self.g.iter().map(|g| g.dot(&dv)).collect())
+    }
+
+    /// The weighted projections of a change `delta` not in the bank:
+    /// `(g^T d, delta^T Sigma^-1 delta)`.
+    fn project_onto(&self, delta: &[f64], d: &[f64]) -> (f64, f64) {
+        let g = self.weight.solve(&DVector::from_column_slice(delta));
+        (
+            g.dot(&DVector::from_column_slice(d)),
+            g.dot(&DVector::from_column_slice(delta)),
+        )
     }
 }
 
 /// What the training runs contribute: the baseline and the inflation `kappa`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Baseline {
-    /// The rotor the oracle is built from (the shipped one unless `--rotor`).
+    /// The rotor the oracle is built from: the calibrated one, or the file's
+    /// (`--no-calibrate`), at the training runs' speed.
     pub rotor: RotorSpec,
-    /// Mean feature vector of the healthy training runs.
+    /// Variance of the white measurement noise on each signal of
+    /// [`FeatureSpec::signals`] (per sample), as calibrated (0: none).
+    #[serde(default)]
+    pub noise_var: Vec<f64>,
+    /// The training runs' communication step and ordering (`None`: the
+    /// continuous loop).
+    #[serde(default)]
+    pub step_s: Option<f64>,
+    #[serde(default = "gauss_seidel")]
+    pub ordering: Ordering,
+    /// Mean model vector of the healthy training runs.
     pub mean: Vec<f64>,
     pub runs: usize,
     /// Leave-one-out misfit `J_0` of each healthy run against the others.
@@ -321,50 +402,128 @@ pub struct Baseline {
 impl Baseline {
     /// The mean of the healthy runs, and `kappa`: the mean leave-one-out
     /// `J_0` per feature (1 if the oracle's covariance is the truth).
-    pub fn from_runs(
-        rotor: &RotorSpec,
-        spec: &FeatureSpec,
-        bank: &Bank,
-        runs: &[RunFeatures],
-    ) -> Baseline {
-        let vs: Vec<Vec<f64>> = runs.iter().map(|r| run_vector(spec, r)).collect();
-        let m = vs.len();
+    pub fn from_runs(bank: &Bank, runs: &[RunFeatures]) -> Baseline {
+        let (mean, j0) = leave_one_out(&bank.weight, runs);
         let nf = bank.n_features();
-        let mean: Vec<f64> = (0..nf)
-            .map(|f| vs.iter().map(|v| v[f]).sum::<f64>() / m as f64)
-            .collect();
-        let j0: Vec<f64> = (0..m)
-            .map(|i| {
-                let d: Vec<f64> = (0..nf)
-                    .map(|f| vs[i][f] - (mean[f] * m as f64 - vs[i][f]) / (m - 1) as f64)
-                    .collect();
-                let w = runs[i].n as f64 / (1.0 + 1.0 / (m - 1) as f64);
-                w * bank.project(&d).0
-            })
-            .collect();
-        let kappa = (j0.iter().sum::<f64>() / m as f64 / nf as f64).max(1.0);
+        let kappa = (j0.iter().sum::<f64>() / runs.len() as f64 / nf as f64).max(1.0);
         Baseline {
-            rotor: rotor.clone(),
+            rotor: bank.rotor.clone(),
+            noise_var: bank.measurement.noise_var.clone(),
+            step_s: bank.measurement.step_s,
+            ordering: bank.measurement.ordering,
             mean,
-            runs: m,
+            runs: runs.len(),
             j0,
             kappa,
         }
     }
+
+    /// The measurement the bank of this baseline is built for.
+    pub fn measurement(&self, spec: &FeatureSpec, dt: f64) -> Measurement {
+        let noise_var = if self.noise_var.len() == spec.signals().len() {
+            self.noise_var.clone()
+        } else {
+            vec![0.0; spec.signals().len()]
+        };
+        Measurement {
+            dt,
+            noise_var,
+            step_s: self.step_s,
+            ordering: self.ordering,
+        }
+    }
+}
+
+fn gauss_seidel() -> Ordering {
+    Ordering::GaussSeidel
+}
+
+/// The mean model vector of `runs` and each run's leave-one-out misfit
+/// against the others' mean (chi-square units for the oracle's covariance).
+pub fn leave_one_out(weight: &Weight, runs: &[RunFeatures]) -> (Vec<f64>, Vec<f64>) {
+    let m = runs.len();
+    let nf = runs[0].model.len();
+    let mean: Vec<f64> = (0..nf)
+        .map(|f| runs.iter().map(|r| r.model[f]).sum::<f64>() / m as f64)
+        .collect();
+    let j0 = (0..m)
+        .map(|i| {
+            let d: Vec<f64> = (0..nf)
+                .map(|f| {
+                    runs[i].model[f] - (mean[f] * m as f64 - runs[i].model[f]) / (m - 1) as f64
+                })
+                .collect();
+            let w = runs[i].n as f64 / (1.0 + 1.0 / (m - 1) as f64);
+            let dv = DVector::from_column_slice(&d);
+            w * dv.dot(&weight.solve(&dv))
+        })
+        .collect();
+    (mean, j0)
 }
 
 /// One explanation of a run's change.
 #[derive(Debug, Clone, Serialize)]
 pub struct Hypothesis {
-    pub segment: Segment,
-    pub position: FaultPosition,
-    /// Fitted multiple of the candidate's change (1 = the candidate's xi).
+    pub suspect: Suspect,
+    /// For a shaft suspect: the paper place nearest to its zone.
+    pub paper_position: Option<FaultPosition>,
+    /// Fitted multiple of the candidate's change (1 = the candidate itself).
     pub scale: f64,
-    /// Equivalent xi_s = xi_b of a 0.02 m zone.
-    pub xi: f64,
     /// Generalised least-squares misfit (chi-square units after `kappa`).
     pub misfit: f64,
     pub probability: f64,
+}
+
+impl Hypothesis {
+    /// First-order severity: the equivalent xi_s = xi_b of a 0.02 m zone
+    /// (compliance scaling), or the bearing's factor.
+    pub fn severity(&self) -> f64 {
+        match self.suspect {
+            Suspect::Shaft { .. } => 1.0 / (1.0 + self.scale * (1.0 / CANDIDATE_XI - 1.0)),
+            Suspect::Bearing { component, .. } => {
+                1.0 + self.scale * (component.candidate_factor() - 1.0)
+            }
+        }
+    }
+}
+
+/// The refined shaft fault.
+#[derive(Debug, Clone, Serialize)]
+pub struct ShaftEstimate {
+    pub segment: Segment,
+    /// The nearest of the paper's three places (report key `position`).
+    pub position: FaultPosition,
+    /// Axial position of the zone's centre [m], and its standard error.
+    pub position_m: f64,
+    pub position_sd_m: f64,
+    /// xi_s = xi_b of a zone of `length_m` (the candidate's 0.02 m when the
+    /// data cannot tell the length).
+    pub xi: f64,
+    pub length_m: f64,
+    /// Whether the misfit tells this length from the others tried.
+    pub length_resolved: bool,
+    pub misfit: f64,
+}
+
+/// The refined bearing fault.
+#[derive(Debug, Clone, Serialize)]
+pub struct BearingEstimate {
+    pub axis: Axis,
+    pub component: Component,
+    /// Force factor or probe gain (1 = healthy), and its standard error.
+    pub factor: f64,
+    pub factor_sd: f64,
+    pub misfit: f64,
+}
+
+/// Another place nearly as good as the best.
+#[derive(Debug, Clone, Serialize)]
+pub struct Alternative {
+    pub suspect: Suspect,
+    /// Misfit above the best's.
+    pub misfit_excess: f64,
+    /// Within [`EQUAL_MISFIT`]: the data cannot tell the two apart.
+    pub equal: bool,
 }
 
 /// The result of the model-based fit, best hypothesis first.
@@ -374,24 +533,61 @@ pub struct ModelFit {
     pub misfit_healthy: f64,
     /// Detection statistic: `misfit_healthy - best misfit`.
     pub statistic: f64,
-    /// `P(statistic >= observed)` for a healthy run: each candidate's
-    /// reduction is a half chi-square(1), Bonferroni over the candidates.
+    /// `P(statistic >= observed)` for a healthy run: each shaft candidate's
+    /// reduction is a half chi-square(1) (damage only weakens), each bearing
+    /// candidate's a chi-square(1), summed over the candidates (Bonferroni).
     pub p_value: f64,
     pub kappa: f64,
     pub features: usize,
+    pub kind: FaultKind,
+    /// The best hypotheses (at most 12).
     pub hypotheses: Vec<Hypothesis>,
+    /// Probability of a shaft fault against a bearing fault among the candidates.
+    pub shaft_probability: f64,
+    /// Refined estimates (see [`refine`]); `None` until refined.
+    pub shaft: Option<ShaftEstimate>,
+    pub bearing: Option<BearingEstimate>,
+    pub alternative: Option<Alternative>,
 }
 
-pub fn fit(
-    bank: &Bank,
-    base: &Baseline,
-    spec: &FeatureSpec,
-    run: &RunFeatures,
-) -> Result<ModelFit> {
-    fit_vector(bank, base, &run_vector(spec, run), run.n)
+impl ModelFit {
+    /// xi of the refined shaft estimate, else the best shaft hypothesis's first-order one.
+    pub fn xi(&self) -> Option<f64> {
+        self.shaft.as_ref().map(|s| s.xi).or_else(|| {
+            self.hypotheses
+                .iter()
+                .find(|h| h.suspect.kind() == FaultKind::Shaft)
+                .filter(|_| self.kind == FaultKind::Shaft)
+                .map(Hypothesis::severity)
+        })
+    }
 }
 
-/// [`fit`] on a feature vector ([`run_vector`] order) estimated from `n` samples.
+/// The weight of one run's change in chi-square units: `d = x - mean` has
+/// covariance `Sigma1 (1 + 1/m) kappa / n`.
+fn weight_of(base: &Baseline, n: usize) -> f64 {
+    n as f64 / ((1.0 + 1.0 / base.runs.max(1) as f64) * base.kappa)
+}
+
+/// Misfit of `d ~ s delta` for weighted projections `a = w g^T d`, `b = w delta^T Sigma^-1 delta`.
+fn scaled(misfit_healthy: f64, a: f64, b: f64, signed: bool) -> (f64, f64) {
+    let s = if b > 0.0 {
+        if signed {
+            a / b
+        } else {
+            (a / b).max(0.0)
+        }
+    } else {
+        0.0
+    };
+    (s, misfit_healthy - s * (2.0 * a - s * b))
+}
+
+pub fn fit(bank: &Bank, base: &Baseline, run: &RunFeatures) -> Result<ModelFit> {
+    fit_vector(bank, base, &run.model, run.n)
+}
+
+/// [`fit`] on a model vector estimated from `n` samples.
 pub fn fit_vector(bank: &Bank, base: &Baseline, x: &[f64], n: usize) -> Result<ModelFit> {
     if x.len() != base.mean.len() || x.len() != bank.n_features() {
         return Err(Error::Diagnosis(format!(
@@ -400,25 +596,29 @@ pub fn fit_vector(bank: &Bank, base: &Baseline, x: &[f64], n: usize) -> Result<M
             base.mean.len()
         )));
     }
-    // Covariance of d = x - mean: Sigma1 (1 + 1/m) kappa / n.
-    let w = n as f64 / ((1.0 + 1.0 / base.runs.max(1) as f64) * base.kappa);
+    let w = weight_of(base, n);
     let d: Vec<f64> = x.iter().zip(&base.mean).map(|(a, b)| a - b).collect();
     let (jd, gd) = bank.project(&d);
     let misfit_healthy = w * jd;
-    let k_xi = 1.0 / CANDIDATE_XI - 1.0;
     let mut hyps: Vec<Hypothesis> = bank
         .candidates
         .iter()
         .zip(gd.iter().zip(&bank.b))
         .map(|(c, (&gd, &b))| {
-            let (a, b) = (w * gd, w * b);
-            let s = if b > 0.0 { (a / b).max(0.0) } else { 0.0 };
-            let misfit = misfit_healthy - s * (2.0 * a - s * b);
+            let signed = c.suspect.kind() == FaultKind::Bearing;
+            let (scale, misfit) = scaled(misfit_healthy, w * gd, w * b, signed);
             Hypothesis {
-                segment: c.segment,
-                position: c.position,
-                scale: s,
-                xi: 1.0 / (1.0 + s * k_xi),
+                suspect: c.suspect,
+                paper_position: match c.suspect {
+                    Suspect::Shaft { segment, centre_m } => Some(nearest_position(
+                        &bank.rotor,
+                        segment,
+                        centre_m,
+                        CANDIDATE_LENGTH_M,
+                    )),
+                    Suspect::Bearing { .. } => None,
+                },
+                scale,
                 misfit,
                 probability: 0.0,
             }
@@ -430,14 +630,337 @@ pub fn fit_vector(bank: &Bank, base: &Baseline, x: &[f64], n: usize) -> Result<M
     for h in &mut hyps {
         h.probability = (-(h.misfit - jmin) / 2.0).exp() / z;
     }
+    let shaft_probability = hyps
+        .iter()
+        .filter(|h| h.suspect.kind() == FaultKind::Shaft)
+        .map(|h| h.probability)
+        .sum();
     let statistic = (misfit_healthy - jmin).max(0.0);
-    let p_value = (hyps.len() as f64 * crate::stats::t_sf(statistic.sqrt(), 1e12)).min(1.0);
+    let half = crate::stats::t_sf(statistic.sqrt(), 1e12);
+    let tails: f64 = bank
+        .candidates
+        .iter()
+        .map(|c| {
+            if c.suspect.kind() == FaultKind::Shaft {
+                half
+            } else {
+                2.0 * half
+            }
+        })
+        .sum();
+    let kind = hyps[0].suspect.kind();
+    hyps.truncate(12);
     Ok(ModelFit {
         misfit_healthy,
         statistic,
-        p_value,
+        p_value: tails.min(1.0),
         kappa: base.kappa,
         features: x.len(),
+        kind,
         hypotheses: hyps,
+        shaft_probability,
+        shaft: None,
+        bearing: None,
+        alternative: None,
     })
+}
+
+/// Refines the best hypothesis of `fit` against the oracle (module doc):
+/// the zone's centre, its standard error, severity and length, or the
+/// bearing's factor; and names an alternative place nearly as good.
+pub fn refine(bank: &Bank, base: &Baseline, fit: &mut ModelFit, run: &RunFeatures) -> Result<()> {
+    let w = weight_of(base, run.n);
+    let d: Vec<f64> = run
+        .model
+        .iter()
+        .zip(&base.mean)
+        .map(|(a, b)| a - b)
+        .collect();
+    let j0 = fit.misfit_healthy;
+    let best = fit.hypotheses[0].clone();
+    // Misfit of a change, scale fitted.
+    let misfit_of = |delta: &[f64], signed: bool| -> (f64, f64, f64) {
+        let (gd, b) = bank.project_onto(delta, &d);
+        let (s, j) = scaled(j0, w * gd, w * b, signed);
+        (s, j, w * b)
+    };
+    match best.suspect {
+        Suspect::Shaft { segment, centre_m } => {
+            let grid = shaft_grid(&bank.rotor, segment);
+            let step = grid[1] - grid[0];
+            let (l, r) = segment_span(&bank.rotor, segment);
+            let (xmin, xmax) = (l + 0.5 * CANDIDATE_LENGTH_M, r - 0.5 * CANDIDATE_LENGTH_M);
+            // Misfit of the zone at `x` with xi = `xi`, scale fitted.
+            let at_xi = |x: f64, xi: f64| -> Result<(f64, f64)> {
+                let delta = bank.delta(
+                    &Suspect::Shaft {
+                        segment,
+                        centre_m: x,
+                    },
+                    Some(xi),
+                    None,
+                )?;
+                let (s, j, _) = misfit_of(&delta, false);
+                Ok((s, j))
+            };
+            // Severity at `x`: re-linearise at the estimate (the change is not
+            // linear in xi); (xi, misfit).
+            let severity = |x: f64, mut xi: f64, mut j: f64| -> (f64, f64) {
+                for _ in 0..SEVERITY_ITERATIONS {
+                    if !(xi > XI_RANGE.0 && xi < 1.0) {
+                        break;
+                    }
+                    let Ok((s, jx)) = at_xi(x, xi) else {
+                        break;
+                    };
+                    let next = 1.0 / (1.0 + s * (1.0 / xi - 1.0));
+                    j = jx;
+                    let done = (next - xi).abs() < 1e-4;
+                    xi = next.clamp(XI_RANGE.0, 1.0);
+                    if done {
+                        break;
+                    }
+                }
+                (xi, j)
+            };
+            // Position at severity `xi`: golden section on [lo, hi].
+            let position = |lo: f64, hi: f64, xi: f64, x0: f64, j0: f64| -> Result<(f64, f64)> {
+                let phi = 0.5 * (5f64.sqrt() - 1.0);
+                let (mut a, mut b) = (lo, hi);
+                let mut c = b - phi * (b - a);
+                let mut e = a + phi * (b - a);
+                let (mut fc, mut fe) = (at_xi(c, xi)?.1, at_xi(e, xi)?.1);
+                for _ in 0..10 {
+                    if fc < fe {
+                        b = e;
+                        e = c;
+                        fe = fc;
+                        c = b - phi * (b - a);
+                        fc = at_xi(c, xi)?.1;
+                    } else {
+                        a = c;
+                        c = e;
+                        fc = fe;
+                        e = a + phi * (b - a);
+                        fe = at_xi(e, xi)?.1;
+                    }
+                }
+                let (mut x, mut j) = if fc < fe { (c, fc) } else { (e, fe) };
+                // A zone against a disc is a minimum at the bracket's end,
+                // and the short gaps beside it make the misfit there rough:
+                // try the end itself.
+                for end in [lo, hi] {
+                    if end <= xmin + 1e-12 || end >= xmax - 1e-12 {
+                        let je = at_xi(end, xi)?.1;
+                        if je < j {
+                            (x, j) = (end, je);
+                        }
+                    }
+                }
+                Ok(if j0 <= j { (x0, j0) } else { (x, j) })
+            };
+            // Position and severity in turn: the candidates' xi = 0.7 shape
+            // is not the shape of a milder fault next to a bearing, so the
+            // place found with it moves once the severity is known.
+            let mut x = centre_m;
+            let mut jx = best.misfit;
+            let mut xi = best.severity().clamp(XI_RANGE.0, 1.0);
+            // A zone inside the sliver band next to a disc is the zone against
+            // it (`ShaftFault::zone`): report it there.
+            let band = SLIVER * bank.rotor.shaft.length_m + 1e-4;
+            let snap = |x: f64| {
+                if x < xmin + band {
+                    xmin
+                } else if x > xmax - band {
+                    xmax
+                } else {
+                    x
+                }
+            };
+            for pass in 0..POSITION_PASSES {
+                let (xi1, j1) = severity(x, xi, jx);
+                xi = xi1;
+                jx = j1;
+                let reach = if pass == 0 { 1.0 } else { 1.5 };
+                let (lo, hi) = ((x - reach * step).max(xmin), (x + reach * step).min(xmax));
+                let (x1, j1) = position(lo, hi, xi, x, jx)?;
+                let x1 = snap(x1);
+                let moved = (x1 - x).abs();
+                x = x1;
+                jx = j1;
+                if moved < 2e-4 && pass > 0 {
+                    break;
+                }
+            }
+            // Place and severity trade off along a narrow valley next to a
+            // disc, where turn-by-turn descent stalls: finish on the profile
+            // misfit (severity re-solved at each place), whose curvature is
+            // also the place's standard error with the severity free.
+            let profile = |p: f64, xi0: f64| -> (f64, f64) { severity(p, xi0, f64::INFINITY) };
+            let (mut xi1, mut j1) = severity(x, xi, jx);
+            {
+                let phi = 0.5 * (5f64.sqrt() - 1.0);
+                let (lo, hi) = ((x - step).max(xmin), (x + step).min(xmax));
+                let (mut a, mut b) = (lo, hi);
+                let mut c = b - phi * (b - a);
+                let mut e = a + phi * (b - a);
+                let (mut pc, mut pe) = (profile(c, xi1), profile(e, xi1));
+                for _ in 0..10 {
+                    if pc.1 < pe.1 {
+                        (b, e, pe) = (e, c, pc);
+                        c = b - phi * (b - a);
+                        pc = profile(c, pe.0);
+                    } else {
+                        (a, c, pc) = (c, e, pe);
+                        e = a + phi * (b - a);
+                        pe = profile(e, pc.0);
+                    }
+                }
+                let mut tried = vec![(c, pc), (e, pe)];
+                for end in [lo, hi] {
+                    if end <= xmin + 1e-12 || end >= xmax - 1e-12 {
+                        tried.push((end, profile(end, xi1)));
+                    }
+                }
+                for (p, (xp, jp)) in tried {
+                    if jp < j1 {
+                        (x, xi1, j1) = (snap(p), xp, jp);
+                    }
+                }
+                if x == xmin || x == xmax {
+                    (xi1, j1) = severity(x, xi1, f64::INFINITY);
+                }
+            }
+            xi = xi1;
+            let jbest = j1;
+            jx = j1;
+            let at = |p: f64| -> Result<f64> { Ok(profile(p, xi).1) };
+            // Standard error from the curvature: Delta J = 1 at one sd.
+            // Zones closer to a disc than the sliver band are moved against
+            // it (`ShaftFault::zone`), so probe points avoid the band.
+            let h = 2e-3_f64.min(0.5 * (xmax - xmin));
+            let at_left = x <= xmin + 1e-12;
+            let at_right = x >= xmax - 1e-12;
+            let inside = |p: f64| p.clamp(xmin + band, xmax - band);
+            let (pl, pr) = if at_left {
+                (None, Some(xmin + band.max(h)))
+            } else if at_right {
+                (Some(xmax - band.max(h)), None)
+            } else {
+                let (a, b) = (inside(x - h), inside(x + h));
+                (Some(a).filter(|&a| a < x), Some(b).filter(|&b| b > x))
+            };
+            let jl = pl.map(&at).transpose()?;
+            let jr = pr.map(&at).transpose()?;
+            // Inside: the parabola through the three points. At an end (or
+            // with one side missing): from the one side, as if quadratic
+            // (conservative when the misfit rises faster than that).
+            let sd = match (pl.zip(jl), pr.zip(jr)) {
+                (Some((xl, jl)), Some((xr, jr))) => {
+                    let curvature = 2.0 * ((jr - jx) / (xr - x) - (jx - jl) / (x - xl)) / (xr - xl);
+                    if curvature > 0.0 {
+                        (2.0 / curvature).sqrt()
+                    } else {
+                        f64::INFINITY
+                    }
+                }
+                (Some((p, j)), None) | (None, Some((p, j))) if j > jx => {
+                    (p - x).abs() / (j - jx).sqrt()
+                }
+                _ => f64::INFINITY,
+            };
+            let here = Suspect::Shaft {
+                segment,
+                centre_m: x,
+            };
+            // Length: the same compliance (L (1/xi - 1)) over another length.
+            let compliance = CANDIDATE_LENGTH_M * (1.0 / xi - 1.0);
+            let mut length = (CANDIDATE_LENGTH_M, xi, jbest);
+            for lt in LENGTHS_M {
+                if x - 0.5 * lt < l - 1e-12 || x + 0.5 * lt > r + 1e-12 || lt >= r - l {
+                    continue;
+                }
+                let xi_l = 1.0 / (1.0 + compliance / lt);
+                let Ok(delta) = bank.delta(&here, Some(xi_l), Some(lt)) else {
+                    continue;
+                };
+                let (s, j, _) = misfit_of(&delta, false);
+                if j < length.2 - LENGTH_MISFIT {
+                    length = (lt, 1.0 / (1.0 + s * (1.0 / xi_l - 1.0)), j);
+                }
+            }
+            let resolved = length.0 != CANDIDATE_LENGTH_M;
+            fit.shaft = Some(ShaftEstimate {
+                segment,
+                position: nearest_position(&bank.rotor, segment, x, CANDIDATE_LENGTH_M),
+                position_m: x,
+                position_sd_m: sd,
+                xi: if resolved { length.1 } else { xi },
+                length_m: length.0,
+                length_resolved: resolved,
+                misfit: length.2,
+            });
+            // Another place: the best candidate of another segment, or far in this one.
+            fit.alternative = fit
+                .hypotheses
+                .iter()
+                .skip(1)
+                .find(|h| match h.suspect {
+                    Suspect::Shaft {
+                        segment: s2,
+                        centre_m: c2,
+                    } => s2 != segment || (c2 - x).abs() > 3.0 * (grid[1] - grid[0]),
+                    Suspect::Bearing { .. } => true,
+                })
+                .filter(|h| h.probability >= 0.1 * fit.hypotheses[0].probability)
+                .map(|h| Alternative {
+                    suspect: h.suspect,
+                    misfit_excess: h.misfit - best.misfit,
+                    equal: h.misfit - best.misfit <= EQUAL_MISFIT,
+                });
+        }
+        Suspect::Bearing { axis, component } => {
+            let suspect = best.suspect;
+            let mut factor = best.severity();
+            let mut sd = f64::INFINITY;
+            let mut jbest = best.misfit;
+            for _ in 0..SEVERITY_ITERATIONS {
+                if !(factor > FACTOR_RANGE.0 && factor < FACTOR_RANGE.1) || factor == 1.0 {
+                    break;
+                }
+                // A factor the loop cannot take (unstable) ends the refinement there.
+                let Ok(delta) = bank.delta(&suspect, Some(factor), None) else {
+                    break;
+                };
+                let (s, j, b) = misfit_of(&delta, true);
+                let next = 1.0 + s * (factor - 1.0);
+                sd = (factor - 1.0).abs() / b.sqrt();
+                jbest = j;
+                let done = (next - factor).abs() < 1e-5;
+                factor = next.clamp(FACTOR_RANGE.0, FACTOR_RANGE.1);
+                if done {
+                    break;
+                }
+            }
+            fit.bearing = Some(BearingEstimate {
+                axis,
+                component,
+                factor,
+                factor_sd: sd,
+                misfit: jbest,
+            });
+            fit.alternative = fit
+                .hypotheses
+                .iter()
+                .skip(1)
+                .find(|h| h.suspect != suspect)
+                .filter(|h| h.probability >= 0.1 * fit.hypotheses[0].probability)
+                .map(|h| Alternative {
+                    suspect: h.suspect,
+                    misfit_excess: h.misfit - best.misfit,
+                    equal: h.misfit - best.misfit <= EQUAL_MISFIT,
+                });
+        }
+    }
+    Ok(())
 }

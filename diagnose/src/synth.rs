@@ -148,3 +148,79 @@ impl Case {
         Ok(path)
     }
 }
+
+/// Features of one run of the sampled loop (Gauss-Seidel, step `h`, every
+/// `decimation`-th step recorded) fed straight into the correlators, as
+/// the studies do (a campaign of CSV files would be tens of GB). One set of
+/// features per entry of `noise_sd`: that level of white measurement noise
+/// (standard deviation per signal of `plan.signals`, 0 for none) added to
+/// the same trajectory, from a stream seeded by the run's seed and the level.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_features(
+    spec: &RotorSpec,
+    name: &str,
+    seed: u64,
+    duration_s: f64,
+    h: f64,
+    decimation: u64,
+    fspec: &crate::features::FeatureSpec,
+    plan: &crate::features::FeaturePlan,
+    noise_sd: &[Vec<f64>],
+) -> Result<Vec<crate::features::RunFeatures>> {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+    let mut s = spec.clone();
+    s.noise.seed = seed;
+    let sys = RotorAmbSystem::from_spec(&s)?;
+    let mut lp = sys.sampled_loop(Model::Full, Ordering::GaussSeidel, h)?;
+    let cols = columns();
+    let pick: Vec<usize> = plan
+        .signals
+        .iter()
+        .map(|sig| {
+            cols.iter()
+                .position(|c| c == sig || c.strip_prefix("controller.") == Some(sig.as_str()))
+                .ok_or_else(|| Error::Diagnosis(format!("no signal {sig} in the sampled loop")))
+        })
+        .collect::<Result<_>>()?;
+    let mut corr: Vec<_> = noise_sd.iter().map(|_| plan.correlator()).collect();
+    let mut rng: Vec<rand_chacha::ChaCha8Rng> = (0..noise_sd.len())
+        .map(|k| {
+            rand_chacha::ChaCha8Rng::seed_from_u64(
+                seed.wrapping_mul(1_000_003).wrapping_add(k as u64),
+            )
+        })
+        .collect();
+    let steps = (duration_s / h).round() as u64;
+    let mut row = [0.0; 40];
+    let mut vals = vec![0.0; pick.len()];
+    for k in 1..=steps {
+        lp.step()?;
+        if k % decimation != 0 || lp.time() < fspec.skip_s - 1e-9 {
+            continue;
+        }
+        row[..16].copy_from_slice(&lp.plant.disc_signals());
+        row[16..].copy_from_slice(lp.controller.states());
+        for ((c, sd), r) in corr.iter_mut().zip(noise_sd).zip(&mut rng) {
+            for ((v, &i), &sd) in vals.iter_mut().zip(&pick).zip(sd) {
+                *v = row[i];
+                if sd != 0.0 {
+                    let e: f64 = StandardNormal.sample(r);
+                    *v += sd * e;
+                }
+            }
+            c.push(&vals);
+        }
+    }
+    let dt = decimation as f64 * h;
+    corr.into_iter()
+        .map(|c| {
+            let c = c.finish().map_err(|e| Error::Diagnosis(e.to_string()))?;
+            let mut f = plan.features(fspec, &c, name, dt);
+            f.speed_rad_s = Some(s.operation.speed_rad_s);
+            f.step_s = Some(h);
+            f.ordering = Ordering::GaussSeidel;
+            Ok(f)
+        })
+        .collect()
+}

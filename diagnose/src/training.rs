@@ -191,8 +191,20 @@ pub fn train(
     runs: &[RunFeatures],
     paths: &[String],
     opts: &TrainOptions,
-    rotor: Option<&rotor_core::RotorSpec>,
+    rotor: Option<(&rotor_core::RotorSpec, &crate::oracle::Measurement)>,
 ) -> Result<Model> {
+    Ok(train_with_bank(spec, runs, paths, opts, rotor)?.0)
+}
+
+/// [`train`], and the oracle bank its baseline was built with (what
+/// `diagnosis::bank_for` would build again from the model).
+pub fn train_with_bank(
+    spec: &FeatureSpec,
+    runs: &[RunFeatures],
+    paths: &[String],
+    opts: &TrainOptions,
+    rotor: Option<(&rotor_core::RotorSpec, &crate::oracle::Measurement)>,
+) -> Result<(Model, Option<crate::signature::Bank>)> {
     let r = runs.len();
     if r < MIN_RUNS {
         return Err(Error::Diagnosis(format!(
@@ -264,16 +276,16 @@ pub fn train(
         .filter(|((f, _), _)| *f == k)
         .map(|(_, n)| n)
         .collect();
-    let signature = match rotor {
-        Some(rotor) => {
-            let bank = crate::signature::Bank::build(rotor, spec, dt)?;
-            Some(crate::signature::Baseline::from_runs(
-                rotor, spec, &bank, runs,
-            ))
+    let bank = match rotor {
+        Some((rotor, measurement)) => {
+            Some(crate::signature::Bank::build(rotor, spec, measurement)?)
         }
         None => None,
     };
-    Ok(Model {
+    let signature = bank
+        .as_ref()
+        .map(|b| crate::signature::Baseline::from_runs(b, runs));
+    let model = Model {
         format: crate::model::FORMAT.into(),
         version: crate::model::VERSION,
         created_by: format!("diagnose {}", env!("CARGO_PKG_VERSION")),
@@ -311,5 +323,7 @@ pub fn train(
             samples_per_run: runs.iter().map(|x| x.n).collect(),
         },
         signature,
-    })
+        calibration: None,
+    };
+    Ok((model, bank))
 }

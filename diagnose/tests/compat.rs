@@ -51,7 +51,8 @@ fn healthy_correlations_satisfy_the_equations_and_the_rotor_is_mirror_symmetric(
         "{:?}",
         s.per_segment[0]
     );
-    assert!(((s.per_segment[0][5] - s.per_segment[2][10]) / s.per_segment[0][5]).abs() < 1e-6);
+    let mirror = ((s.per_segment[0][5] - s.per_segment[2][10]) / s.per_segment[0][5]).abs();
+    assert!(mirror < 1e-6, "mirror {mirror:e}");
 }
 
 #[test]

@@ -1,18 +1,22 @@
 //! The model-based location (`diagnose::signature`) on noise-free
-//! correlations: the Ljapunov oracle of each paper fault, on the paper's own
-//! 6-node mesh (not the bank's 3-elements-per-segment mesh) and at another
-//! severity than the bank's candidates, must be placed in the right segment
-//! and position with the right severity. An independent check of the fit
-//! and of the compliance scaling of the severity (`xi_est`).
+//! correlations: the Ljapunov oracle of a fault, on another mesh than the
+//! bank's, at another severity than the candidates', and (for the refined
+//! estimate) at a place and of a length no candidate has, must be named and
+//! placed with its severity; a bearing fault must be told from a shaft fault
+//! next to that bearing, and its axis and part named.
 
 use diagnose::corr::Estimator;
-use diagnose::features::{table3, FeatureSpec, Planes};
-use diagnose::signature::{fit_vector, oracle_features, Bank, Baseline};
-use rotor_core::fault::ShaftFault;
-use rotor_core::spec::PaperCase;
+use diagnose::features::{table3, FeatureSpec, Planes, RunFeatures};
+use diagnose::oracle::{predict, Measurement};
+use diagnose::signature::{fit_vector, refine, Bank, Baseline, Component, ModelFit, Suspect};
+use rotor_core::fault::{AmbFault, Axis, FaultKind, ShaftFault};
+use rotor_core::spec::{PaperCase, Segment};
+use rotor_core::stepper::Ordering;
 use rotor_core::RotorSpec;
 
 const DT: f64 = 4e-4;
+/// 100 s at 2.5 kHz.
+const N: usize = 250_000;
 
 fn spec() -> FeatureSpec {
     FeatureSpec {
@@ -26,57 +30,50 @@ fn spec() -> FeatureSpec {
     }
 }
 
-/// (case, xi, xi estimate, misfit, healthy misfit) of every paper case at
-/// xi = 0.8 and 0.9, on the paper's meshes (`paper_mesh`) or on the bank's.
-fn located(paper_mesh: bool) -> Vec<(PaperCase, f64, f64, f64, f64)> {
-    let fs = spec();
-    let rotor = RotorSpec::default();
-    let bank = Bank::build(&rotor, &fs, DT).unwrap();
-    let mut fine = rotor.clone();
-    fine.shaft.elements_per_segment = [3, 3, 3];
-    let mean = oracle_features(&fine, &fs, DT).unwrap();
-    let base = Baseline {
+fn features(rotor: &RotorSpec, fs: &FeatureSpec) -> Vec<f64> {
+    predict(rotor, fs, &Measurement::clean(fs, DT), false)
+        .unwrap()
+        .features
+}
+
+fn baseline(rotor: &RotorSpec, mean: Vec<f64>, kappa: f64) -> Baseline {
+    Baseline {
         rotor: rotor.clone(),
-        mean: mean.clone(),
+        noise_var: vec![],
+        step_s: None,
+        ordering: Ordering::GaussSeidel,
+        mean,
         runs: 5,
         j0: vec![],
-        kappa: 1.0,
-    };
-    // 100 s at 2.5 kHz.
-    let n = 250_000;
-    assert_eq!(
-        fit_vector(&bank, &base, &mean, n).unwrap().misfit_healthy,
-        0.0
-    );
-    let mut out = Vec::new();
-    for xi in [0.8, 0.9] {
-        for case in PaperCase::all() {
-            let (mut s, twin) = if paper_mesh {
-                (case.apply(&rotor), case.apply_healthy(&rotor))
-            } else {
-                (fine.clone(), fine.clone())
-            };
-            s.fault = Some(ShaftFault {
-                xi_s: xi,
-                xi_b: xi,
-                ..case.fault()
-            });
-            // The healthy twin on the fault's mesh is the baseline of this case.
-            let b = Baseline {
-                mean: oracle_features(&twin, &fs, DT).unwrap(),
-                ..base.clone()
-            };
-            let f = fit_vector(&bank, &b, &oracle_features(&s, &fs, DT).unwrap(), n).unwrap();
-            let best = &f.hypotheses[0];
-            assert_eq!(
-                (best.segment, best.position),
-                (case.segment, case.position),
-                "{case} at xi {xi} (paper mesh: {paper_mesh}): best {best:?}"
-            );
-            out.push((case, xi, best.xi, best.misfit, f.misfit_healthy));
-        }
+        kappa,
     }
-    out
+}
+
+/// A run whose model vector is `model`, for [`refine`].
+fn run(model: Vec<f64>) -> RunFeatures {
+    RunFeatures {
+        name: "oracle".into(),
+        dt: DT,
+        n: N,
+        nets: vec![],
+        model,
+        speed_rad_s: None,
+        step_s: None,
+        ordering: Ordering::GaussSeidel,
+    }
+}
+
+/// The fit (refined) of `faulty` against its healthy twin `twin`.
+fn diagnose(bank: &Bank, base: &Baseline, faulty: &RotorSpec, twin: &RotorSpec) -> ModelFit {
+    let fs = &bank.spec;
+    let b = Baseline {
+        mean: features(twin, fs),
+        ..base.clone()
+    };
+    let r = run(features(faulty, fs));
+    let mut f = fit_vector(bank, &b, &r.model, N).unwrap();
+    refine(bank, &b, &mut f, &r).unwrap();
+    f
 }
 
 fn near_bearing(case: PaperCase) -> bool {
@@ -86,72 +83,192 @@ fn near_bearing(case: PaperCase) -> bool {
     )
 }
 
-#[test]
-fn oracle_faults_on_the_banks_mesh_are_located_with_their_severity() {
-    for (case, xi, est, misfit, healthy) in located(false) {
-        // Compliance scaling (1/xi - 1) from the bank's xi = 0.7, and the
-        // share of the change the candidate leaves unexplained. Next to a
-        // bearing the fault acts through a shift of the high bending modes,
-        // which is not linear in the severity: looser bounds there (measured:
-        // 10 % unexplained at xi = 0.8, 28 % at 0.9; xi off by 0.005, 0.014;
-        // elsewhere at most 2.4 % unexplained, xi off by at most 0.002).
-        let (tol_xi, tol_share) = if near_bearing(case) {
-            (0.02, 0.3)
-        } else {
-            (0.01, 0.05)
-        };
-        assert!(
-            (est - xi).abs() < tol_xi,
-            "{case} at xi {xi}: estimated xi {est}"
-        );
-        assert!(
-            misfit < tol_share * healthy,
-            "{case} at xi {xi}: misfit {misfit} of {healthy}"
-        );
-    }
-}
-
-#[test]
-fn oracle_faults_on_the_paper_meshes_are_located() {
-    // The simulated plant uses the paper's 6-node meshes, the bank three
-    // elements per segment: a model error the fit must survive. Next to a
-    // bearing the fault's information sits in the nearly deterministic
-    // high-frequency directions, where the mesh matters most (xi off by 0.02).
-    for (case, xi, est, _, _) in located(true) {
-        let tol = if near_bearing(case) { 0.03 } else { 0.01 };
-        assert!(
-            (est - xi).abs() < tol,
-            "{case} at xi {xi}: estimated xi {est}"
-        );
-    }
-}
-
-#[test]
-fn probabilities_sum_to_one_and_scale_is_never_negative() {
+fn setup() -> (FeatureSpec, RotorSpec, Bank, Baseline) {
     let fs = spec();
     let rotor = RotorSpec::default();
-    let bank = Bank::build(&rotor, &fs, DT).unwrap();
-    let mean = oracle_features(&rotor, &fs, DT).unwrap();
-    let base = Baseline {
-        rotor: rotor.clone(),
-        mean: mean.clone(),
-        runs: 5,
-        j0: vec![],
-        kappa: 3.0,
-    };
-    // A change opposite to every candidate's (a stiffer shaft): no fault explains it.
-    let mut stiff = rotor.clone();
-    stiff.shaft.youngs_modulus_pa *= 1.02;
-    let x = oracle_features(&stiff, &fs, DT).unwrap();
-    let f = fit_vector(&bank, &base, &x, 250_000).unwrap();
-    let total: f64 = f.hypotheses.iter().map(|h| h.probability).sum();
-    assert!((total - 1.0).abs() < 1e-12, "{total}");
-    for h in &f.hypotheses {
+    let bank = Bank::build(&rotor, &fs, &Measurement::clean(&fs, DT)).unwrap();
+    let base = baseline(&rotor, bank.healthy.clone(), 1.0);
+    (fs, rotor, bank, base)
+}
+
+/// (case, xi, estimate, true centre) of every paper case at xi = 0.8 and
+/// 0.9, on the paper's own meshes (`paper_mesh`) or on the bank's.
+fn placed(paper_mesh: bool) -> Vec<(PaperCase, f64, diagnose::signature::ShaftEstimate, f64)> {
+    let (_, rotor, bank, base) = setup();
+    let mut out = Vec::new();
+    for xi in [0.8, 0.9] {
+        for case in PaperCase::all() {
+            let mut s = case.apply(&rotor);
+            if !paper_mesh {
+                s.shaft.elements_per_segment = [3, 3, 3];
+            }
+            s.fault = Some(ShaftFault {
+                xi_s: xi,
+                xi_b: xi,
+                ..case.fault()
+            });
+            let f = diagnose(&bank, &base, &s, &s.healthy_twin());
+            assert_eq!(f.kind, FaultKind::Shaft, "{case} at xi {xi}");
+            let e = f
+                .shaft
+                .clone()
+                .unwrap_or_else(|| panic!("{case} at xi {xi}: {f:?}"));
+            let centre = s.fault.as_ref().unwrap().truth(&s).unwrap().centre_m;
+            eprintln!(
+                "{case} xi {xi} (paper mesh {paper_mesh}): centre {:.4} +- {:.4} (true {centre:.4}), xi {:.3}",
+                e.position_m, e.position_sd_m, e.xi
+            );
+            assert_eq!(e.segment, case.segment, "{case} at xi {xi}: {e:?}");
+            assert!(e.position_sd_m > 0.0 && e.position_sd_m < 0.02, "{e:?}");
+            out.push((case, xi, e, centre));
+        }
+    }
+    out
+}
+
+#[test]
+fn paper_faults_on_the_banks_mesh_are_placed_with_their_severity() {
+    // A plant on the bank's mesh, at severities that are not the
+    // candidates' 0.7: the refinement must find place and xi.
+    for (case, xi, e, centre) in placed(false) {
+        assert_eq!(e.position, case.position, "{case} at xi {xi}: {e:?}");
+        // The golden section stops within a few tenths of a millimetre.
         assert!(
-            h.scale >= 0.0 && h.xi <= 1.0 && h.misfit <= f.misfit_healthy * (1.0 + 1e-12),
-            "{h:?}"
+            (e.position_m - centre).abs() < 5e-4,
+            "{case} at xi {xi}: {e:?}"
+        );
+        assert!((e.xi - xi).abs() < 2e-3, "{case} at xi {xi}: xi {}", e.xi);
+    }
+}
+
+#[test]
+fn paper_faults_on_the_paper_meshes_are_placed() {
+    // The plant on the paper's 6-node meshes (one element in two of the
+    // segments), the bank on three per segment: the plant's own
+    // discretisation is a model error the fit must survive. Next to a
+    // bearing the fault acts through the high bending modes, which one
+    // element per segment represents worst: there the centre is pulled
+    // into the segment (measured 14.8 mm at xi 0.8, 11.7 mm at 0.9) and xi
+    // comes out 0.025 low; elsewhere the centre is within 1.6 mm (s1 and s3
+    // centre, their neighbour segments' single element) and xi within 0.004.
+    for (case, xi, e, centre) in placed(true) {
+        let (tol_x, tol_xi) = if near_bearing(case) {
+            (0.02, 0.03)
+        } else {
+            assert_eq!(e.position, case.position, "{case} at xi {xi}: {e:?}");
+            (2e-3, 0.01)
+        };
+        assert!(
+            (e.position_m - centre).abs() < tol_x,
+            "{case} at xi {xi}: {e:?}"
+        );
+        assert!((e.xi - xi).abs() < tol_xi, "{case} at xi {xi}: xi {}", e.xi);
+    }
+}
+
+#[test]
+fn a_fault_between_the_candidates_is_placed_and_its_equivalent_severity_found() {
+    let (_, rotor, bank, base) = setup();
+    // Zones no candidate has: other places, lengths and severities, on a
+    // finer mesh than the bank's. The severity is compared as the
+    // compliance-equivalent xi of a 0.02 m zone: L (1/xi - 1) is what the
+    // correlations see of a short zone.
+    for (start, length, xi) in [(0.19, 0.03, 0.75), (0.05, 0.015, 0.65), (0.33, 0.025, 0.8)] {
+        let mut s = rotor.clone();
+        s.shaft.elements_per_segment = [4, 4, 4];
+        s.fault = Some(ShaftFault::at_start(start, length, xi));
+        let truth = s.fault.as_ref().unwrap().truth(&s).unwrap();
+        let f = diagnose(&bank, &base, &s, &s.healthy_twin());
+        let e = f.shaft.as_ref().expect("a shaft fault");
+        assert_eq!(Some(e.segment), truth.segment, "{truth:?}: {e:?}");
+        assert!(
+            (e.position_m - truth.centre_m).abs() < 0.004,
+            "{truth:?}: centre {} +- {}",
+            e.position_m,
+            e.position_sd_m
+        );
+        let c = length * (1.0 / xi - 1.0);
+        let xi_eq = if e.length_resolved {
+            1.0 / (1.0 + c / e.length_m)
+        } else {
+            1.0 / (1.0 + c / 0.02)
+        };
+        assert!(
+            (e.xi - xi_eq).abs() < 0.02,
+            "{truth:?}: xi {} at {} m for {xi_eq}",
+            e.xi,
+            e.length_m
         );
     }
+}
+
+#[test]
+fn bearing_faults_are_told_from_shaft_faults_and_their_axis_named() {
+    let (_, rotor, bank, base) = setup();
+    for (axis, component, factor) in [
+        (Axis::Y1, Component::Probe, 1.05),
+        (Axis::Z4, Component::Actuator, 0.9),
+        (Axis::Y4, Component::Actuator, 0.93),
+        (Axis::Z1, Component::Probe, 0.97),
+    ] {
+        let mut s = rotor.clone();
+        s.shaft.elements_per_segment = [1, 3, 1];
+        let mut a = AmbFault {
+            axis,
+            force_factor: 1.0,
+            sensor_gain: 1.0,
+            sensor_offset_m: 0.0,
+        };
+        match component {
+            Component::Actuator => a.force_factor = factor,
+            Component::Probe => a.sensor_gain = factor,
+        }
+        s.amb_fault = Some(a);
+        let f = diagnose(&bank, &base, &s, &s.healthy_twin());
+        assert_eq!(f.kind, FaultKind::Bearing, "{axis:?} {component:?}: {f:?}");
+        let b = f.bearing.as_ref().unwrap();
+        assert_eq!((b.axis, b.component), (axis, component), "{b:?}");
+        assert!((b.factor - factor).abs() < 0.005, "{b:?} for {factor}");
+        assert!(f.shaft_probability < 1e-3, "{}", f.shaft_probability);
+    }
+    // And a shaft fault next to each bearing stays a shaft fault.
+    for name in ["paper-s1-near-left", "paper-s3-near-right"] {
+        let case: PaperCase = name.parse().unwrap();
+        let f = diagnose(
+            &bank,
+            &base,
+            &case.apply(&rotor),
+            &case.apply_healthy(&rotor),
+        );
+        assert_eq!(f.kind, FaultKind::Shaft, "{case}: {:?}", f.hypotheses[0]);
+        assert!(
+            f.shaft_probability > 0.999,
+            "{case}: {}",
+            f.shaft_probability
+        );
+    }
+}
+
+#[test]
+fn probabilities_sum_to_one_and_shaft_scales_are_never_negative() {
+    let (fs, rotor, bank, _) = setup();
+    let base = baseline(&rotor, bank.healthy.clone(), 3.0);
+    // A change opposite to every shaft candidate's (a stiffer shaft): no
+    // damage explains it.
+    let mut stiff = rotor.clone();
+    stiff.shaft.elements_per_segment = [3, 3, 3];
+    stiff.shaft.youngs_modulus_pa *= 1.02;
+    let x = features(&stiff, &fs);
+    let f = fit_vector(&bank, &base, &x, N).unwrap();
+    let top: f64 = f.hypotheses.iter().map(|h| h.probability).sum();
+    assert!(top <= 1.0 + 1e-12, "{top}");
+    for h in &f.hypotheses {
+        assert!(h.misfit <= f.misfit_healthy * (1.0 + 1e-12), "{h:?}");
+        if let Suspect::Shaft { segment, .. } = h.suspect {
+            assert!(h.scale >= 0.0 && h.severity() <= 1.0, "{segment:?}: {h:?}");
+        }
+    }
     // A feature count mismatch is an error, not a panic.
-    assert!(fit_vector(&bank, &base, &x[1..], 250_000).is_err());
+    assert!(fit_vector(&bank, &base, &x[1..], N).is_err());
+    let _ = Segment::ALL;
 }

@@ -706,10 +706,10 @@ fn a_zone_placed_by_its_start_reports_its_segment_and_nearest_paper_place() {
             spec.discs[seg.index() + 1].position_m,
         );
         // Near the left disc, at the segment's centre, near the right disc,
-        // each clear of the discs; then two that end closer than SLIVER x L
-        // to a disc, which the mesher moves against it (length kept) so that
+        // each clear of the discs; then two that end closer than SLIVER x the
+        // shaft length to a disc, which the mesher moves against it (length kept) so that
         // no sliver element appears: their truth is the moved zone.
-        let gap = SLIVER * length; // 5 mm
+        let gap = SLIVER * spec.shaft.length_m; // 1.1 mm
         for (start, moved_to, expected) in [
             (l + 0.006, None, NearLeft),
             (l + 0.065, None, Centre),

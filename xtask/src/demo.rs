@@ -1,6 +1,7 @@
 //! `cargo xtask demo`: the main job end to end. Builds the FMUs and the
 //! tools, prints the rotordynamic picture of the default machine, runs the
-//! paper's campaign through the FMUs and diagnoses it. Everything lands in
+//! paper's campaign (and two AMB axis faults) through the FMUs, calibrates
+//! the rotor file to the healthy runs and diagnoses the campaign. Everything lands in
 //! `out/demo/`.
 
 use std::path::Path;
@@ -53,6 +54,18 @@ pub fn run_demo(
         .arg("--out")
         .arg(&runs)
         .args(["--duration", "60"]))?;
+    // The rotor file fitted to the healthy runs (estimates beside the file's
+    // values, standard errors, what the data cannot determine); `report`
+    // below does the same fit before it builds the candidate bank.
+    let healthy: Vec<_> = (1..=6)
+        .map(|k| runs.join(format!("healthy-seed{k}.csv")))
+        .collect();
+    run(Command::new(&diagnose)
+        .arg("calibrate")
+        .arg("--healthy")
+        .args(&healthy)
+        .arg("--out")
+        .arg(out.join("calibrated.toml")))?;
     run(Command::new(&diagnose)
         .arg("report")
         .arg(&runs)
@@ -60,9 +73,6 @@ pub fn run_demo(
         .arg("--plots")
         .arg(out.join("msd")))?;
     // Past the paper: Eq. (23)-(26) by least squares, stiffness loss per segment.
-    let healthy: Vec<_> = (1..=6)
-        .map(|k| runs.join(format!("healthy-seed{k}.csv")))
-        .collect();
     let mut tests: Vec<_> = [
         "healthy-test",
         "healthy-test-mesh-s1",

@@ -60,6 +60,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let run = Run::from_file(&args.run)?;
     let feats = extract(&run, &map, &model.features)?;
     model.check_dt(&run.path, feats.dt)?;
+    model.check_speed(&run.path, feats.speed_rad_s)?;
     let bank = bank_for(&model)?;
     let v = diagnose(&model, &feats, args.false_alarm, &lo, bank.as_ref())?;
     if args.json {
@@ -122,22 +123,28 @@ pub fn table(v: &Verdict) -> Table {
     t
 }
 
-/// The model-based fit: every candidate, best first.
+/// The model-based fit: the best candidates, best first.
 pub fn model_fit_table(fit: &crate::signature::ModelFit) -> Table {
     let mut t = Table::new(&[
         ("candidate", true),
         ("misfit", false),
         ("vs healthy", false),
         ("probability", false),
-        ("xi (0.02 m)", false),
+        ("severity (first order)", false),
     ]);
     for h in &fit.hypotheses {
+        let severity = match h.suspect {
+            crate::signature::Suspect::Shaft { .. } => {
+                format!("xi {} (0.02 m)", f(h.severity(), 3))
+            }
+            crate::signature::Suspect::Bearing { .. } => format!("factor {}", f(h.severity(), 3)),
+        };
         t.row(vec![
-            format!("{} {}", h.segment.name(), h.position.name()),
+            h.suspect.describe(),
             f(h.misfit, 1),
             f(h.misfit - fit.misfit_healthy, 1),
             f(h.probability, 3),
-            f(h.xi, 3),
+            severity,
         ]);
     }
     t.row(vec![
@@ -163,14 +170,20 @@ pub fn verdict_json(run: &Run, v: &Verdict) -> Value {
         "networks": v.networks,
         "verdict": {
             "faulty": v.faulty,
+            "kind": v.kind.filter(|_| v.faulty),
             "segment": v.location.as_ref().map(|l| l.segment_name()),
             "position": v.location.as_ref().map(|l| l.position.name()),
+            "position_m": v.location.as_ref().and_then(|l| l.position_m),
+            "position_sd_m": v.location.as_ref().and_then(|l| l.position_sd_m),
+            "axis": v.bearing.as_ref().map(|b| b.axis),
+            "component": v.bearing.as_ref().map(|b| b.component),
+            "factor": v.bearing.as_ref().map(|b| b.factor),
             "left_share": v.location.as_ref().map(|l| l.left_share),
             "confidence": v.confidence,
             "p_value": v.p_value,
             "alternative": v.alternative.as_ref().map(|a| json!({"segment": a.segment_name(), "position": a.position.name()})),
             "method": v.method,
-            "xi_estimate": v.model_fit.as_ref().filter(|_| v.faulty).map(|m| m.hypotheses[0].xi),
+            "xi_estimate": v.model_fit.as_ref().filter(|_| v.faulty && v.location.is_some()).and_then(|m| m.xi()),
             "msd_rule": v.msd_location.as_ref().map(|l| json!({"segment": l.segment_name(), "position": l.position.name(), "left_share": l.left_share})),
             "summary": v.summary(),
         },

@@ -1,5 +1,6 @@
 //! One module per command. Each has `Args` (clap) and `run`.
 
+pub mod calibrate;
 pub mod campbell;
 pub mod compat;
 pub mod controller;

@@ -13,9 +13,12 @@ use crate::error::{Error, Result};
 use crate::features::RunFeatures;
 use crate::model::Model;
 use crate::nn::LmOptions;
-use crate::runargs::{extract_all, path_string, BaselineArgs, ColumnArgs, FeatureArgs, LocateArgs};
+use crate::runargs::threads;
+use crate::runargs::{
+    extract_all, path_string, BaselineArgs, ColumnArgs, FeatureArgs, LocateArgs, TrainingArgs,
+};
 use crate::table::{f, Table};
-use crate::training::{train, TrainOptions, MIN_RUNS};
+use crate::training::{parallel, train_with_bank, TrainOptions, MIN_RUNS};
 
 use super::detect::{check_false_alarm, draw};
 use super::train::describe;
@@ -43,12 +46,9 @@ pub struct Args {
     pub save_model: Option<PathBuf>,
     #[command(flatten)]
     pub features: FeatureArgs,
-    /// With --train-on-healthy: seed of the training.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// With --train-on-healthy: initialisations per network.
-    #[arg(long, default_value_t = 4)]
-    pub restarts: usize,
+    /// With --train-on-healthy: the networks' training.
+    #[command(flatten)]
+    pub training: TrainingArgs,
     /// Family-wise false-alarm rate (default: the model's, or 0.05 when training).
     #[arg(long, value_name = "RATE")]
     pub false_alarm: Option<f64>,
@@ -117,7 +117,9 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let map = args.columns.load()?;
     let runs = runs_at(&args.dir)?;
     let t0 = std::time::Instant::now();
-    let (model, feats, trained) = if args.train_on_healthy {
+    let (model, feats, trained, bank): (Model, Vec<RunFeatures>, Vec<bool>, _) = if args
+        .train_on_healthy
+    {
         let spec = args.features.spec()?;
         let trained = training_split(&runs);
         let n = trained.iter().filter(|&&t| t).count();
@@ -141,17 +143,25 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             .map(|(r, _)| path_string(&r.path))
             .collect();
         let opts = TrainOptions {
-            seed: args.seed,
-            restarts: args.restarts.max(1),
+            seed: args.training.seed,
+            restarts: args.training.restarts.max(1),
             lm: LmOptions::default(),
             false_alarm: args.false_alarm.unwrap_or(0.05),
             ..TrainOptions::default()
         };
-        let model = train(&spec, &tr, &paths, &opts, args.baseline.rotor()?.as_ref())?;
+        let basis = args.baseline.basis(&spec, &tr, &paths)?;
+        let (mut model, bank) = train_with_bank(
+            &spec,
+            &tr,
+            &paths,
+            &opts,
+            basis.as_ref().map(|b| (&b.rotor, &b.measurement)),
+        )?;
+        model.calibration = basis.and_then(|b| b.calibration);
         if let Some(p) = &args.save_model {
             model.save(p)?;
         }
-        (model, feats, trained)
+        (model, feats, trained, bank)
     } else {
         let path = args
             .model
@@ -169,17 +179,25 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             .iter()
             .map(|r| std::fs::canonicalize(&r.path).is_ok_and(|p| train_paths.contains(&p)))
             .collect();
-        (model, feats, trained)
+        let bank = bank_for(&model)?;
+        (model, feats, trained, bank)
     };
     for (r, x) in runs.iter().zip(&feats) {
         model.check_dt(&r.path, x.dt)?;
+        model.check_speed(&r.path, x.speed_rad_s)?;
     }
-    let bank = bank_for(&model)?;
-    let mut results = Vec::with_capacity(runs.len());
-    for ((run, feat), trained) in runs.into_iter().zip(feats).zip(trained) {
-        let mut verdict = diagnose(&model, &feat, args.false_alarm, &lo, bank.as_ref())?;
+    // Each case diagnosed on its own thread (the model-based refinement of a
+    // faulty case runs the oracle some thirty times).
+    let cases: Vec<(Run, RunFeatures, bool)> = runs
+        .into_iter()
+        .zip(feats)
+        .zip(trained)
+        .map(|((r, f), t)| (r, f, t))
+        .collect();
+    let verdicts: Vec<Result<Verdict>> = parallel(&cases, threads(), |(run, feat, trained)| {
+        let mut verdict = diagnose(&model, feat, args.false_alarm, &lo, bank.as_ref())?;
         // Training cases trained in this call: their honest MSDs are the cross-validated ones.
-        if trained && args.train_on_healthy {
+        if *trained && args.train_on_healthy {
             if let Some(cv) = model.healthy.runs.iter().find(|c| c.name == run.name) {
                 verdict = crate::diagnosis::from_msds(
                     &model,
@@ -190,9 +208,13 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
                 );
             }
         }
+        Ok(verdict)
+    });
+    let mut results = Vec::with_capacity(cases.len());
+    for ((run, _, trained), verdict) in cases.into_iter().zip(verdicts) {
         results.push(CaseResult {
             run,
-            verdict,
+            verdict: verdict?,
             trained,
         });
     }
@@ -229,7 +251,15 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
                     "true_axis": truth.and_then(|t| t.bearing()).map(|b| b.axis),
                     "verdict_segment": c.verdict.location.as_ref().map(|l| l.segment_name()),
                     "position": c.verdict.location.as_ref().map(|l| l.position.name()),
-                    "xi_estimate": c.verdict.model_fit.as_ref().filter(|_| c.verdict.faulty).map(|m| m.hypotheses[0].xi),
+                    "xi_estimate": c.verdict.model_fit.as_ref().filter(|_| c.verdict.faulty && c.verdict.location.is_some()).and_then(|m| m.xi()),
+                    "verdict_kind": c.verdict.kind.filter(|_| c.verdict.faulty),
+                    "verdict_axis": c.verdict.bearing.as_ref().map(|b| b.axis),
+                    "verdict_component": c.verdict.bearing.as_ref().map(|b| b.component),
+                    "verdict_factor": c.verdict.bearing.as_ref().map(|b| b.factor),
+                    "position_m": c.verdict.location.as_ref().and_then(|l| l.position_m),
+                    "position_sd_m": c.verdict.location.as_ref().and_then(|l| l.position_sd_m),
+                    "length_m": c.verdict.model_fit.as_ref().and_then(|m| m.shaft.as_ref()).filter(|s| s.length_resolved).map(|s| s.length_m),
+                    "alternative": c.verdict.model_fit.as_ref().and_then(|m| m.alternative.as_ref()),
                     "method": c.verdict.method,
                     "msd_rule_segment": c.verdict.msd_location.as_ref().map(|l| l.segment_name()),
                     "msd": msd,
@@ -263,6 +293,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let mut t = Table::new(&cols);
     let (mut hits, mut faulty, mut seg_ok, mut disc_ok, mut false_alarms, mut healthy_tests) =
         (0, 0, 0, 0, 0, 0);
+    let (mut kind_ok, mut axis_ok) = (0, 0);
     for c in &results {
         let truth = c.run.true_fault().map(|t| match t.shaft() {
             Some(s) => format!(
@@ -272,13 +303,14 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             ),
             None => t.describe(),
         });
-        let verdict = c
-            .verdict
-            .location
-            .as_ref()
-            .map_or("healthy".to_string(), |l| {
-                format!("{} {}", l.segment_name(), l.position.name())
-            });
+        let verdict = match (&c.verdict.bearing, &c.verdict.location) {
+            (Some(b), _) => format!("bearing {} {}", b.axis.name(), b.component.name()),
+            (None, Some(l)) => match l.position_m {
+                Some(x) => format!("{} {} ({x:.3} m)", l.segment_name(), l.position.name()),
+                None => format!("{} {}", l.segment_name(), l.position.name()),
+            },
+            (None, None) => "healthy".to_string(),
+        };
         let mut cells = vec![
             format!(
                 "{}{}",
@@ -301,7 +333,8 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
                 .model_fit
                 .as_ref()
                 .filter(|_| c.verdict.faulty && c.verdict.method == crate::diagnosis::Locate::Model)
-                .map_or("-".into(), |m| f(m.hypotheses[0].xi, 2)),
+                .and_then(|m| m.xi().filter(|_| c.verdict.location.is_some()))
+                .map_or("-".into(), |xi| f(xi, 2)),
             if c.verdict.faulty {
                 f(c.verdict.confidence, 2)
             } else {
@@ -315,15 +348,17 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
                 .iter()
                 .map(|n| format!("{}{}", f(n.msd, 4), if n.alarm { "*" } else { " " })),
         );
-        let mark = match (c.run.true_fault(), &c.verdict.location) {
-            (Some(TrueFault::Bearing(_)), Some(_)) => {
+        let said = match (c.verdict.faulty, &c.verdict.bearing, &c.verdict.location) {
+            (false, _, _) => None,
+            (true, Some(b), _) => Some(Err(b)),
+            (true, None, Some(l)) => Some(Ok(l)),
+            (true, None, None) => None,
+        };
+        let mark = match (c.run.true_fault(), said) {
+            (Some(TrueFault::Shaft(t)), Some(Ok(l))) => {
                 faulty += 1;
                 hits += 1;
-                "bearing fault named a shaft fault"
-            }
-            (Some(TrueFault::Shaft(t)), Some(l)) => {
-                faulty += 1;
-                hits += 1;
+                kind_ok += 1;
                 let true_disc = true_near_disc(t);
                 if t.segment == Some(l.segment) {
                     seg_ok += 1;
@@ -338,6 +373,27 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
                 } else {
                     "wrong segment"
                 }
+            }
+            (Some(TrueFault::Shaft(_)), Some(Err(_))) => {
+                faulty += 1;
+                hits += 1;
+                "shaft fault named a bearing fault"
+            }
+            (Some(TrueFault::Bearing(t)), Some(Err(b))) => {
+                faulty += 1;
+                hits += 1;
+                kind_ok += 1;
+                if t.axis == b.axis {
+                    axis_ok += 1;
+                    "ok"
+                } else {
+                    "wrong axis"
+                }
+            }
+            (Some(TrueFault::Bearing(_)), Some(Ok(_))) => {
+                faulty += 1;
+                hits += 1;
+                "bearing fault named a shaft fault"
             }
             (Some(_), None) => {
                 faulty += 1;
@@ -360,7 +416,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     }
     text.push_str(&t.render());
     text.push_str(&format!(
-        "\n*: above the threshold. Faulty cases detected {hits}/{faulty}, segment right {seg_ok}/{faulty} (+{disc_ok} next to the right inner disc, other segment); healthy cases flagged {false_alarms}/{healthy_tests} (training cases count only when scored by cross-validation).\n"
+        "\n*: above the threshold. Faulty cases detected {hits}/{faulty}, kind (shaft or bearing) right {kind_ok}/{faulty}, shaft segment right {seg_ok} (+{disc_ok} next to the right inner disc, other segment), bearing axis right {axis_ok}; healthy cases flagged {false_alarms}/{healthy_tests} (training cases count only when scored by cross-validation).\n"
     ));
     if !args.no_plots {
         text.push_str(&format!(

@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::nn::LmOptions;
 use crate::runargs::{
-    collect_runs, extract_all, path_string, BaselineArgs, ColumnArgs, FeatureArgs,
+    collect_runs, extract_all, path_string, BaselineArgs, ColumnArgs, FeatureArgs, TrainingArgs,
 };
 use crate::table::{e, f, Table};
 use crate::training::{train, TrainOptions, MIN_RUNS};
@@ -27,12 +27,8 @@ pub struct Args {
     pub out: PathBuf,
     #[command(flatten)]
     pub features: FeatureArgs,
-    /// Seed of the initialisations and the validation split.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Initialisations per network; the best validation error is kept.
-    #[arg(long, default_value_t = 4)]
-    pub restarts: usize,
+    #[command(flatten)]
+    pub training: TrainingArgs,
     /// Levenberg-Marquardt iterations at most.
     #[arg(long, default_value_t = 300)]
     pub max_iter: usize,
@@ -76,7 +72,7 @@ pub fn healthy_runs(paths: &[PathBuf]) -> Result<(Vec<Run>, Vec<String>)> {
 
 pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let spec = args.features.spec()?;
-    if args.restarts == 0 {
+    if args.training.restarts == 0 {
         return Err(Error::arg("--restarts", 0, "must be >= 1"));
     }
     if args.max_iter == 0 {
@@ -90,7 +86,8 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         ));
     }
     let map = args.columns.load()?;
-    let rotor = args.baseline.rotor()?;
+    // The rotor file is read (and refused if bad) before the long feature extraction.
+    args.baseline.rotor()?;
     let (runs, skipped) = healthy_runs(&args.healthy)?;
     if runs.len() < MIN_RUNS {
         return Err(Error::Diagnosis(format!(
@@ -103,8 +100,8 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let feats = extract_all(&runs, &map, &spec)?;
     let t_feat = t0.elapsed().as_secs_f64();
     let opts = TrainOptions {
-        seed: args.seed,
-        restarts: args.restarts,
+        seed: args.training.seed,
+        restarts: args.training.restarts,
         lm: LmOptions {
             max_iter: args.max_iter,
             ..LmOptions::default()
@@ -113,7 +110,15 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         ..TrainOptions::default()
     };
     let paths: Vec<String> = runs.iter().map(|r| path_string(&r.path)).collect();
-    let model = train(&spec, &feats, &paths, &opts, rotor.as_ref())?;
+    let basis = args.baseline.basis(&spec, &feats, &paths)?;
+    let mut model = train(
+        &spec,
+        &feats,
+        &paths,
+        &opts,
+        basis.as_ref().map(|b| (&b.rotor, &b.measurement)),
+    )?;
+    model.calibration = basis.and_then(|b| b.calibration);
     let t_train = t0.elapsed().as_secs_f64() - t_feat;
     model.save(&args.out)?;
     if args.json {
@@ -196,6 +201,25 @@ pub fn describe(model: &Model) -> String {
         100.0 * alpha,
         model.networks.len()
     ));
+    if let Some(base) = &model.signature {
+        text.push_str(&format!(
+            "\nModel-based location: oracle of the rotor at {} rad/s (the training runs' speed), {}; {} candidates per segment and 8 bearing candidates; kappa {:.2}.\n",
+            base.rotor.operation.speed_rad_s,
+            match base.step_s {
+                Some(h) => format!("the sampled loop at h = {h:e} s ({:?})", base.ordering),
+                None => "the continuous loop".to_string(),
+            },
+            crate::signature::SHAFT_GRID,
+            base.kappa
+        ));
+        match &model.calibration {
+            Some(cal) => {
+                text.push_str("Calibrated to the training runs (`--no-calibrate`: the rotor file as it is):\n");
+                text.push_str(&crate::commands::calibrate::describe(cal));
+            }
+            None => text.push_str("Not calibrated: the rotor file as it is.\n"),
+        }
+    }
     text
 }
 

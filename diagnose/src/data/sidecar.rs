@@ -9,6 +9,7 @@ use std::path::Path;
 
 use rotor_core::fault::TrueFault;
 use rotor_core::params::PlantParameters;
+use rotor_core::stepper::Ordering;
 use rotor_core::RotorSpec;
 use serde_json::Value;
 
@@ -24,6 +25,9 @@ pub struct Sidecar {
     pub plant: Option<RotorSpec>,
     /// Communication step of the run [s] (`scenario.step_s` or `step_s`).
     pub step_s: Option<f64>,
+    /// How the master exchanged values in a step (`scenario.ordering`;
+    /// cosim's default, Gauss-Seidel, when not recorded).
+    pub ordering: Ordering,
     /// The faults the plant really had (empty: healthy).
     pub faults: Vec<TrueFault>,
 }
@@ -67,7 +71,13 @@ impl Sidecar {
             .pointer("/scenario/step_s")
             .or_else(|| v.get("step_s"))
             .and_then(Value::as_f64);
+        let ordering = match v.pointer("/scenario/ordering") {
+            Some(o) => serde_json::from_value(o.clone())
+                .map_err(|e| format!("sidecar `scenario.ordering`: {e}"))?,
+            None => Ordering::GaussSeidel,
+        };
         Ok(Sidecar {
+            ordering,
             name: v.get("name").and_then(Value::as_str).map(String::from),
             complete: v.get("complete").and_then(Value::as_bool),
             seed: v.get("seed").and_then(Value::as_u64),

@@ -10,9 +10,10 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Result, RotorError};
 use crate::spec::{RotorSpec, Segment};
 
-/// A zone placed by its start that ends closer than this fraction of its
-/// length to a disc or shaft end is moved against it ([`ShaftFault::zone`]).
-pub const SLIVER: f64 = 0.25;
+/// A zone placed by its start that ends closer than this fraction of the
+/// shaft's length to a disc or shaft end is moved against it
+/// ([`ShaftFault::zone`]); 1.1 mm on the default 0.45 m shaft.
+pub const SLIVER: f64 = 2.5e-3;
 
 /// Where a damage zone sits inside its segment (the paper's three places).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -213,7 +214,7 @@ impl ShaftFault {
     /// The zone `[start, end]` on the shaft of `spec` \[m\], snapped to a
     /// disc or shaft end closer than 1e-9 of the shaft length (so that
     /// "near-right" ends exactly at its disc), and a zone placed by its start
-    /// moved against a disc or shaft end closer than [`SLIVER`] of its length.
+    /// moved against a disc or shaft end closer than [`SLIVER`] of the shaft.
     /// Refuses a zone off the shaft, over a disc, or filling a whole part.
     pub fn zone(&self, spec: &RotorSpec) -> Result<(f64, f64)> {
         let length = spec.shaft.length_m;
@@ -256,12 +257,13 @@ impl ShaftFault {
         };
         let (mut a, mut b) = (snap(a), snap(b));
         if matches!(self.validate()?, Placement::Start { .. }) {
-            // A zone that ends closer than SLIVER x its length to a disc or
-            // a shaft end is moved against it (its length kept): the healthy
-            // sliver element between would be thousands of times stiffer than
-            // its neighbours (the closed loop's eigenvalues then go wrong), and
-            // no measurement tells a zone 1 mm from a disc from one against it.
-            let gap = SLIVER * self.length_m;
+            // A zone that ends closer than SLIVER x the shaft length to a
+            // disc or a shaft end is moved against it (its length kept): the
+            // healthy sliver element between (sub-millimetre gaps measured on
+            // the default shaft) is so much stiffer than its neighbours that
+            // the closed loop's eigenvalues go wrong, and no measurement tells
+            // a zone 1 mm from a disc from one against it.
+            let gap = SLIVER * length;
             if let Some(s) = stations
                 .iter()
                 .copied()
