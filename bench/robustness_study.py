@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Diagnosis of rotors that are not their model file, printed as the README's table.
 
-    python3 bench/robustness_study.py                 # 20 rotors x 15 runs x 100 s (tens of minutes on 2 cores)
+    python3 bench/robustness_study.py                 # 20 rotors x 13 runs x 60 s (about an hour on 2 cores)
     python3 bench/robustness_study.py --no-run        # re-print bench/data/robustness_study.json
     python3 bench/robustness_study.py --rotors 5 --duration 60
 
@@ -67,20 +67,22 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--no-run", action="store_true")
     ap.add_argument("--rotors", type=int, default=20)
-    ap.add_argument("--duration", type=float, default=100.0)
+    ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--train", type=int, default=6)
-    ap.add_argument("--healthy", type=int, default=3)
-    ap.add_argument("--faults", type=int, default=6)
+    ap.add_argument("--healthy", type=int, default=2)
+    ap.add_argument("--faults", type=int, default=5)
     ap.add_argument("--out", type=Path, default=DATA)
     a = ap.parse_args()
     if not a.no_run:
         cmd = ["cargo", "run", "--release", "-q", "-p", "diagnose", "--example", "robustness", "--",
                "--rotors", str(a.rotors), "--duration", str(a.duration), "--train", str(a.train),
-               "--healthy", str(a.healthy), "--faults", str(a.faults)]
-        out = subprocess.run(cmd, cwd=ROOT, check=True, stdout=subprocess.PIPE).stdout
+               "--healthy", str(a.healthy), "--faults", str(a.faults), "--out", str(a.out)]
         a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.write_bytes(out)
+        subprocess.run(cmd, cwd=ROOT, check=True)
     d = json.loads(a.out.read_text())
+    planned = d.get("rotors_planned", d["rotors"])
+    if planned != d["rotors"]:
+        print(f"(cut short: {d['rotors']} of {planned} rotors)")
     print(f"{d['rotors']} random rotors (+-{100 * d['spread']:.0f} %), {d['train_runs']} training, "
           f"{d['healthy_runs']} healthy test and {d['fault_runs']} fault runs each, {d['duration_s']:.0f} s per run; "
           f"wall {d['wall_s'] / 60:.0f} min\n")

@@ -15,14 +15,13 @@
 //! the paper's MSD rule (networks), the model-based location on the rotor
 //! file as it is, and the same after calibration to the training runs.
 //!
-//!     cargo run --release -p diagnose --example robustness -- --rotors 20 --duration 100
+//!     cargo run --release -p diagnose --example robustness -- --rotors 20 --duration 60 --out study.json
 
 use std::time::Instant;
 
 use diagnose::calibrate::{calibrate, Options as CalibrationOptions};
-use diagnose::corr::Estimator;
 use diagnose::diagnosis::{diagnose, from_msds, msds, Locate, LocateOptions};
-use diagnose::features::{table3, FeaturePlan, FeatureSpec, Planes, RunFeatures};
+use diagnose::features::{FeaturePlan, FeatureSpec, RunFeatures};
 use diagnose::oracle::Measurement;
 use diagnose::signature::{Bank, Baseline};
 use diagnose::training::{parallel, train, TrainOptions};
@@ -89,16 +88,7 @@ fn signal_std(base: &RotorSpec, plan: &FeaturePlan) -> Vec<f64> {
     let mut lp = sys
         .sampled_loop(Model::Full, Ordering::GaussSeidel, H)
         .expect("sampled loop");
-    let cols = diagnose::synth::columns();
-    let pick: Vec<usize> = plan
-        .signals
-        .iter()
-        .map(|sig| {
-            cols.iter()
-                .position(|c| c == sig || c.strip_prefix("controller.") == Some(sig.as_str()))
-                .expect("signal")
-        })
-        .collect();
+    let pick = diagnose::synth::loop_columns(plan).expect("signals of the loop");
     let (mut s1, mut s2, mut n) = (vec![0.0; pick.len()], vec![0.0; pick.len()], 0.0);
     let mut row = [0.0; 40];
     for k in 1..=200_000u64 {
@@ -136,6 +126,7 @@ fn main() {
     let n_faults = arg("--faults", 6.0) as usize;
     let spread = arg("--spread", 0.05);
     let seed0 = arg("--seed", 1.0) as u64;
+    let out_path: Option<String> = std::env::args().skip_while(|a| a != "--out").nth(1);
     let levels: Vec<f64> = std::env::args()
         .skip_while(|a| a != "--noise")
         .nth(1)
@@ -146,15 +137,7 @@ fn main() {
         })
         .unwrap_or_else(|| vec![0.0, 0.05, 0.2]);
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let fspec = FeatureSpec {
-        lags: 100,
-        decimate: 4,
-        skip_s: 1.0,
-        remove_mean: true,
-        estimator: Estimator::Unbiased,
-        planes: Planes::Yz,
-        networks: table3(Planes::Yz),
-    };
+    let fspec = FeatureSpec::default();
     let plan = FeaturePlan::new(&fspec).expect("feature plan");
     assert_eq!(plan.signals, fspec.signals(), "one signal order");
     let base = RotorSpec::default();
@@ -371,15 +354,21 @@ fn main() {
             });
             rows.extend(part);
         }
+        // Written after every rotor: a study cut short keeps what it has.
+        let out = json!({
+            "rotors": r + 1, "rotors_planned": rotors, "duration_s": duration, "train_runs": n_train,
+            "healthy_runs": n_healthy, "fault_runs": n_faults, "spread": spread,
+            "noise_levels": levels, "signal_std": std, "signals": plan.signals,
+            "wall_s": t0.elapsed().as_secs_f64(),
+            "calibrations": calibrations,
+            "runs": rows,
+        });
+        let text = serde_json::to_string_pretty(&out).expect("json");
+        match &out_path {
+            Some(p) => std::fs::write(p, text + "\n").expect("write --out"),
+            None if r + 1 == rotors => println!("{text}"),
+            None => {}
+        }
     }
-    let out = json!({
-        "rotors": rotors, "duration_s": duration, "train_runs": n_train,
-        "healthy_runs": n_healthy, "fault_runs": n_faults, "spread": spread,
-        "noise_levels": levels, "signal_std": std, "signals": plan.signals,
-        "wall_s": t0.elapsed().as_secs_f64(),
-        "calibrations": calibrations,
-        "runs": rows,
-    });
-    println!("{}", serde_json::to_string_pretty(&out).expect("json"));
     eprintln!("robustness: {:.0} s", t0.elapsed().as_secs_f64());
 }

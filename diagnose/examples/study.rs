@@ -15,9 +15,8 @@
 use std::time::Instant;
 
 use diagnose::calibrate::{calibrate, Options as CalibrationOptions};
-use diagnose::corr::Estimator;
 use diagnose::diagnosis::{bank_for, diagnose, from_msds, msds, Locate, LocateOptions};
-use diagnose::features::{table3, FeaturePlan, FeatureSpec, Planes, RunFeatures};
+use diagnose::features::{FeaturePlan, FeatureSpec, RunFeatures};
 use diagnose::oracle::Measurement;
 use diagnose::training::{parallel, train, TrainOptions};
 use rotor_core::fault::{AmbFault, Axis, FaultPosition, ShaftFault, TrueFault};
@@ -48,17 +47,11 @@ fn arg(name: &str, default: f64) -> f64 {
 /// The bearing faults of the study: the two commonest AMB faults, a 10 %
 /// actuator loss and a 5 % probe gain drift, each on two axes.
 fn bearing_faults() -> Vec<AmbFault> {
-    let f = |axis, force_factor, sensor_gain| AmbFault {
-        axis,
-        force_factor,
-        sensor_gain,
-        sensor_offset_m: 0.0,
-    };
     vec![
-        f(Axis::Y1, 0.9, 1.0),
-        f(Axis::Z4, 0.9, 1.0),
-        f(Axis::Y4, 1.0, 1.05),
-        f(Axis::Z1, 1.0, 1.05),
+        AmbFault::actuator(Axis::Y1, 0.9),
+        AmbFault::actuator(Axis::Z4, 0.9),
+        AmbFault::probe(Axis::Y4, 1.05),
+        AmbFault::probe(Axis::Z1, 1.05),
     ]
 }
 
@@ -68,15 +61,7 @@ fn main() {
     let n_train = arg("--train", 12.0) as u64;
     let sweep_seeds = arg("--sweep-seeds", (seeds / 2).max(2) as f64) as u64;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let fspec = FeatureSpec {
-        lags: 100,
-        decimate: 4,
-        skip_s: 1.0,
-        remove_mean: true,
-        estimator: Estimator::Unbiased,
-        planes: Planes::Yz,
-        networks: table3(Planes::Yz),
-    };
+    let fspec = FeatureSpec::default();
     let plan = FeaturePlan::new(&fspec).expect("feature plan");
     let base = RotorSpec::default();
     // The paper's three meshes (3 elements in the faulted segment): each

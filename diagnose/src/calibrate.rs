@@ -271,14 +271,31 @@ pub fn calibrate(
             runs.len()
         )));
     }
+    // On the candidate bank's mesh: the fit must not absorb a coarser mesh's
+    // error into parameters that the bank then applies to a finer one.
+    let mut on_mesh = nominal.clone();
+    for e in &mut on_mesh.shaft.elements_per_segment {
+        *e = (*e).max(crate::signature::ORACLE_ELEMENTS);
+    }
+    let nominal = &on_mesh;
     let signals = spec.signals();
     let knobs = Knob::all(spec);
-    let noise0 = vec![0.0; signals.len()];
-    let clean = Measurement {
-        noise_var: vec![0.0; signals.len()],
-        ..measurement.clone()
+    // The file's measurement noise (its `[measurement_noise]` table) is the
+    // start and the value of a level held as unidentifiable.
+    let noise0 = if measurement.noise_var.len() == signals.len() {
+        measurement.noise_var.clone()
+    } else {
+        vec![0.0; signals.len()]
     };
-    let start = predict(nominal, spec, &clean, true)?;
+    let start = predict(
+        nominal,
+        spec,
+        &Measurement {
+            noise_var: noise0.clone(),
+            ..measurement.clone()
+        },
+        true,
+    )?;
     let variance: Vec<f64> = {
         // R_ss(0) of each signal in the file's model: the noise levels' scale.
         let sys = rotor_core::RotorAmbSystem::from_spec(nominal)?;
@@ -313,7 +330,10 @@ pub fn calibrate(
     let p = knobs.len();
     let mut x: Vec<f64> = knobs
         .iter()
-        .map(|k| if k.is_noise() { 0.0 } else { 1.0 })
+        .map(|k| match k {
+            Knob::MeasurementNoise(i) => (noise0[*i] / scaling.variance[*i]).clamp(0.0, 1.0),
+            _ => 1.0,
+        })
         .collect();
     let lower: Vec<f64> = knobs
         .iter()
@@ -354,18 +374,6 @@ pub fn calibrate(
                     col[ci * layout.lags] = w / combo.parts.len() as f64 * scaling.variance[i];
                 }
                 Ok(col)
-            }
-            Knob::ForceNoise => {
-                // Every correlation of the noise-driven loop scales with W;
-                // the probes' noise does not.
-                let mut xs = x.to_vec();
-                for (j, kn) in knobs.iter().enumerate() {
-                    if kn.is_noise() {
-                        xs[j] = 0.0;
-                    }
-                }
-                let f0 = predict_at(&xs)?;
-                Ok(f0.iter().map(|v| v / x[k]).collect())
             }
             _ => {
                 let h = opts.step * x[k].abs().max(1e-3);

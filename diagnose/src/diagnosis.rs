@@ -362,9 +362,15 @@ pub fn from_msds(
         confidence: 0.0,
         share: 0.0,
         msd_location: None,
+        // The method that places the fault: the MSD rule when there is no
+        // model-based fit to place it with.
+        method: if fit.is_some() {
+            lo.method
+        } else {
+            Locate::Msd
+        },
         model_fit: fit,
         model_alarm: false,
-        method: lo.method,
     };
     verdict.model_alarm = model_p < per;
     if !faulty || nn < 2 {

@@ -173,6 +173,22 @@ pub fn table3(planes: Planes) -> Vec<NetworkDef> {
     ]
 }
 
+impl Default for FeatureSpec {
+    /// The command line's defaults: 100 lags 4 samples apart, 1 s skipped,
+    /// means removed, unbiased estimates, Table 3 in both planes.
+    fn default() -> Self {
+        FeatureSpec {
+            lags: 100,
+            decimate: 4,
+            skip_s: 1.0,
+            remove_mean: true,
+            estimator: crate::corr::Estimator::Unbiased,
+            planes: Planes::Yz,
+            networks: table3(Planes::Yz),
+        }
+    }
+}
+
 impl FeatureSpec {
     /// Largest lag in samples.
     pub fn max_lag(&self) -> usize {

@@ -235,6 +235,35 @@ impl Model {
         }
     }
 
+    /// Refuses a run of a sampled loop with another communication step or
+    /// ordering than the one the model-based baseline was built for (its
+    /// correlations differ by the discretisation, which reads as a fault).
+    pub fn check_step(
+        &self,
+        run: &Path,
+        step: Option<f64>,
+        ordering: rotor_core::stepper::Ordering,
+    ) -> Result<()> {
+        let Some(base) = &self.signature else {
+            return Ok(());
+        };
+        if let (Some(h), Some(m)) = (step, base.step_s) {
+            if ((h - m) / m).abs() > 1e-9 {
+                return Err(Error::data(
+                    run,
+                    format!("the loop ran with a {h:e} s communication step, the model was built for {m:e} s: train a model on runs of this step"),
+                ));
+            }
+            if ordering != base.ordering {
+                return Err(Error::data(
+                    run,
+                    format!("the loop ran {ordering:?}, the model was built for {:?}: train a model on runs of this ordering", base.ordering),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Refuses a run sampled at another rate than the training runs.
     pub fn check_dt(&self, run: &Path, dt: f64) -> Result<()> {
         if ((dt - self.dt_s) / self.dt_s).abs() > 1e-6 {

@@ -34,7 +34,7 @@ impl ColumnArgs {
 /// How the features are computed (stored in the model at training).
 #[derive(Debug, Clone, clap::Args)]
 pub struct FeatureArgs {
-    /// Lags per correlation: tau_k = k * decimate * dt, k = 0..N.
+    /// Lags per correlation: tau_k = k * decimate * dt, k = 0..N-1.
     #[arg(long, value_name = "N", default_value_t = 100)]
     pub lags: usize,
     /// Lag spacing in samples (all samples are still correlated).
@@ -111,8 +111,9 @@ pub fn path_string(p: &Path) -> String {
 #[derive(Debug, Clone, clap::Args)]
 pub struct LocateArgs {
     /// How a detected fault is located: `model` fits the Ljapunov-predicted
-    /// signatures of the nine candidate faults (needs a model trained with a
-    /// baseline, the default); `msd` is the paper's rule on the four MSDs.
+    /// signatures of the candidate shaft and AMB axis faults and refines the
+    /// best over place and severity (needs a model trained with a baseline,
+    /// the default); `msd` is the paper's rule on the four MSDs.
     #[arg(long, value_enum, default_value_t = Locate::Model)]
     pub locate: Locate,
     /// MSD rule: share of a segment's excess on its left network at or above

@@ -68,7 +68,7 @@ pub const ACTUATOR_FACTOR: f64 = 0.9;
 /// Gain of a drifted probe's candidate (5 % too much).
 pub const PROBE_GAIN: f64 = 1.05;
 /// Elements per segment of the oracle's mesh: every candidate zone is an element.
-const ORACLE_ELEMENTS: usize = 3;
+pub const ORACLE_ELEMENTS: usize = 3;
 /// Alternative places within this misfit of the best are "equally" good.
 const EQUAL_MISFIT: f64 = 2.0;
 /// Rounds of position and severity in turn at most.
@@ -324,17 +324,10 @@ impl Bank {
             }
             Suspect::Bearing { axis, component } => {
                 let f = severity.unwrap_or(component.candidate_factor());
-                let mut a = AmbFault {
-                    axis,
-                    force_factor: 1.0,
-                    sensor_gain: 1.0,
-                    sensor_offset_m: 0.0,
-                };
-                match component {
-                    Component::Actuator => a.force_factor = f,
-                    Component::Probe => a.sensor_gain = f,
-                }
-                s.amb_fault = Some(a);
+                s.amb_fault = Some(match component {
+                    Component::Actuator => AmbFault::actuator(axis, f),
+                    Component::Probe => AmbFault::probe(axis, f),
+                });
             }
         }
         s

@@ -149,6 +149,20 @@ impl Case {
     }
 }
 
+/// Where each signal of `plan` is in a row of the sampled loop
+/// ([`columns`]: the disc signals, then the controller states).
+pub fn loop_columns(plan: &crate::features::FeaturePlan) -> Result<Vec<usize>> {
+    let cols = columns();
+    plan.signals
+        .iter()
+        .map(|sig| {
+            cols.iter()
+                .position(|c| c == sig || c.strip_prefix("controller.") == Some(sig.as_str()))
+                .ok_or_else(|| Error::Diagnosis(format!("no signal {sig} in the sampled loop")))
+        })
+        .collect()
+}
+
 /// Features of one run of the sampled loop (Gauss-Seidel, step `h`, every
 /// `decimation`-th step recorded) fed straight into the correlators, as
 /// the studies do (a campaign of CSV files would be tens of GB). One set of
@@ -173,16 +187,7 @@ pub fn simulate_features(
     s.noise.seed = seed;
     let sys = RotorAmbSystem::from_spec(&s)?;
     let mut lp = sys.sampled_loop(Model::Full, Ordering::GaussSeidel, h)?;
-    let cols = columns();
-    let pick: Vec<usize> = plan
-        .signals
-        .iter()
-        .map(|sig| {
-            cols.iter()
-                .position(|c| c == sig || c.strip_prefix("controller.") == Some(sig.as_str()))
-                .ok_or_else(|| Error::Diagnosis(format!("no signal {sig} in the sampled loop")))
-        })
-        .collect::<Result<_>>()?;
+    let pick = loop_columns(plan)?;
     let mut corr: Vec<_> = noise_sd.iter().map(|_| plan.correlator()).collect();
     let mut rng: Vec<rand_chacha::ChaCha8Rng> = (0..noise_sd.len())
         .map(|k| {

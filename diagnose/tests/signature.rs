@@ -5,8 +5,7 @@
 //! placed with its severity; a bearing fault must be told from a shaft fault
 //! next to that bearing, and its axis and part named.
 
-use diagnose::corr::Estimator;
-use diagnose::features::{table3, FeatureSpec, Planes, RunFeatures};
+use diagnose::features::{FeatureSpec, RunFeatures};
 use diagnose::oracle::{predict, Measurement};
 use diagnose::signature::{fit_vector, refine, Bank, Baseline, Component, ModelFit, Suspect};
 use rotor_core::fault::{AmbFault, Axis, FaultKind, ShaftFault};
@@ -21,12 +20,7 @@ const N: usize = 250_000;
 fn spec() -> FeatureSpec {
     FeatureSpec {
         lags: 40,
-        decimate: 4,
-        skip_s: 1.0,
-        remove_mean: true,
-        estimator: Estimator::Unbiased,
-        planes: Planes::Yz,
-        networks: table3(Planes::Yz),
+        ..FeatureSpec::default()
     }
 }
 
@@ -213,17 +207,10 @@ fn bearing_faults_are_told_from_shaft_faults_and_their_axis_named() {
     ] {
         let mut s = rotor.clone();
         s.shaft.elements_per_segment = [1, 3, 1];
-        let mut a = AmbFault {
-            axis,
-            force_factor: 1.0,
-            sensor_gain: 1.0,
-            sensor_offset_m: 0.0,
-        };
-        match component {
-            Component::Actuator => a.force_factor = factor,
-            Component::Probe => a.sensor_gain = factor,
-        }
-        s.amb_fault = Some(a);
+        s.amb_fault = Some(match component {
+            Component::Actuator => AmbFault::actuator(axis, factor),
+            Component::Probe => AmbFault::probe(axis, factor),
+        });
         let f = diagnose(&bank, &base, &s, &s.healthy_twin());
         assert_eq!(f.kind, FaultKind::Bearing, "{axis:?} {component:?}: {f:?}");
         let b = f.bearing.as_ref().unwrap();

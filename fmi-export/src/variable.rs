@@ -306,6 +306,26 @@ impl Variable {
     }
 }
 
+/// Released variables (value reference, name) that `vars` no longer has at
+/// that value reference: masters, parameter sets and records address
+/// variables by these numbers, so a table may only grow. Returns every
+/// problem found (empty: none moved).
+pub fn moved_variables(vars: &[Variable], released: &[(ValueReference, &str)]) -> Vec<String> {
+    released
+        .iter()
+        .filter_map(|&(vr, name)| match vars.iter().find(|v| v.name == name) {
+            None => Some(format!(
+                "released variable {name} (value reference {vr}) is gone"
+            )),
+            Some(v) if v.vr != vr => Some(format!(
+                "{name} moved from value reference {vr} to {}",
+                v.vr
+            )),
+            Some(_) => None,
+        })
+        .collect()
+}
+
 /// Checks a table for what both standards and the shims require. Returns
 /// every problem found (an empty list is a valid table).
 pub fn validate_table(vars: &[Variable]) -> Vec<String> {

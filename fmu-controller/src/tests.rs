@@ -852,3 +852,61 @@ fn c_strings_are_plain() {
     let p: *const c_char = unsafe { f2::fmi2GetVersion() };
     assert_eq!(unsafe { CStr::from_ptr(p) }.to_bytes(), b"2.0");
 }
+
+#[test]
+fn value_references_of_released_variables_never_move() {
+    // Every variable of the released FMU, by value reference: new ones are
+    // appended, none of these moves (a literal list on purpose:
+    // regenerating the model description cannot update it).
+    let released: &[(u32, &str)] = &[
+        (0, "time"),
+        (1, "a0"),
+        (2, "a1"),
+        (3, "a2"),
+        (4, "a3"),
+        (5, "a4"),
+        (6, "a5"),
+        (7, "c0"),
+        (8, "c1"),
+        (9, "c2"),
+        (10, "c3"),
+        (11, "c4"),
+        (12, "c5"),
+        (13, "sensor_gain_v_m"),
+        (14, "amplifier_gain_a_v"),
+        (100, "bearing_y1"),
+        (101, "bearing_y4"),
+        (102, "bearing_z1"),
+        (103, "bearing_z4"),
+        (200, "current_y1"),
+        (201, "current_y4"),
+        (202, "current_z1"),
+        (203, "current_z4"),
+        (300, "x_y1_1"),
+        (301, "x_y1_2"),
+        (302, "x_y1_3"),
+        (303, "x_y1_4"),
+        (304, "x_y1_5"),
+        (305, "x_y1_6"),
+        (306, "x_y4_1"),
+        (307, "x_y4_2"),
+        (308, "x_y4_3"),
+        (309, "x_y4_4"),
+        (310, "x_y4_5"),
+        (311, "x_y4_6"),
+        (312, "x_z1_1"),
+        (313, "x_z1_2"),
+        (314, "x_z1_3"),
+        (315, "x_z1_4"),
+        (316, "x_z1_5"),
+        (317, "x_z1_6"),
+        (318, "x_z4_1"),
+        (319, "x_z4_2"),
+        (320, "x_z4_3"),
+        (321, "x_z4_4"),
+        (322, "x_z4_5"),
+        (323, "x_z4_6"),
+    ];
+    let moved = fmi_export::variable::moved_variables(AmbController::variables(), released);
+    assert!(moved.is_empty(), "{moved:#?}");
+}

@@ -258,23 +258,24 @@ impl ClosedLoop {
     }
 
     /// Closed-loop eigenvalues [rad/s].
-    pub fn eigenvalues(&self) -> Vec<Complex<f64>> {
-        self.a.complex_eigenvalues().iter().copied().collect()
+    pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>> {
+        crate::linalg::eigenvalues(&self.a)
     }
 
     /// Largest real part of the eigenvalues [1/s]; negative means stable.
-    pub fn spectral_abscissa(&self) -> f64 {
-        self.eigenvalues()
+    pub fn spectral_abscissa(&self) -> Result<f64> {
+        Ok(self
+            .eigenvalues()?
             .iter()
             .map(|l| l.re)
-            .fold(f64::NEG_INFINITY, f64::max)
+            .fold(f64::NEG_INFINITY, f64::max))
     }
 
     /// Error naming the speed and the unstable eigenvalue if the loop is not
     /// asymptotically stable.
     pub fn check_stable(&self) -> Result<()> {
         let worst = self
-            .eigenvalues()
+            .eigenvalues()?
             .into_iter()
             .max_by(|a, b| a.re.total_cmp(&b.re))
             .expect("closed loop has states");

@@ -485,7 +485,8 @@ fn small_bearing_faults_stay_stable_and_shift_the_gain_margins_as_predicted() {
                 let abscissa = sys
                     .closed_loop(Model::Full, speed)
                     .unwrap()
-                    .spectral_abscissa();
+                    .spectral_abscissa()
+                    .unwrap();
                 worst_abscissa = worst_abscissa.max(abscissa);
                 assert!(
                     abscissa < -1.0,
@@ -579,7 +580,9 @@ fn small_bearing_faults_stay_stable_and_shift_the_gain_margins_as_predicted() {
         let mut ctrl = sys.controller();
         let mut row = ctrl.c.row_mut(a);
         row *= scale;
-        let abscissa = ClosedLoop::new(plant.clone(), ctrl).spectral_abscissa();
+        let abscissa = ClosedLoop::new(plant.clone(), ctrl)
+            .spectral_abscissa()
+            .unwrap();
         assert_eq!(abscissa < 0.0, stable, "scale {scale}: abscissa {abscissa}");
     }
 }

@@ -12,7 +12,7 @@ fn default_loop_is_stable_from_standstill_to_1_5_times_running_speed() {
     for k in 0..=59 {
         let speed = 472.0 * k as f64 / 59.0;
         let cl = sys.closed_loop(Model::Full, speed).unwrap();
-        let abscissa = cl.spectral_abscissa();
+        let abscissa = cl.spectral_abscissa().unwrap();
         assert!(
             abscissa < -1.0,
             "speed {speed} rad/s: spectral abscissa {abscissa} 1/s"
@@ -62,10 +62,10 @@ fn margins_agree_with_eigenvalues_when_the_gain_is_scaled() {
         row *= scale;
         let cl = rotor_core::closed_loop::ClosedLoop::new(plant.clone(), ctrl);
         assert_eq!(
-            cl.spectral_abscissa() < 0.0,
+            cl.spectral_abscissa().unwrap() < 0.0,
             stable,
             "scale {scale}: abscissa {}",
-            cl.spectral_abscissa()
+            cl.spectral_abscissa().unwrap()
         );
     }
 }
@@ -86,7 +86,7 @@ fn closed_loop_has_the_papers_state_counts() {
     );
     let red = sys.closed_loop(Model::Reduced, 315.0).unwrap();
     assert_eq!(red.n_states(), 56, "Eq. (19): 56 states");
-    assert!(red.spectral_abscissa() < 0.0);
+    assert!(red.spectral_abscissa().unwrap() < 0.0);
 }
 
 #[test]
@@ -296,4 +296,47 @@ fn documented_margins_are_recomputed_by_an_independent_route() {
             );
         }
     }
+}
+
+#[test]
+fn eigenvalues_of_a_loop_where_nalgebras_schur_cycles_end_and_are_the_loops() {
+    // A plant of the robustness study (tests/data/schur_cycles.toml) on which
+    // `RotorAmbSystem::from_spec` never returned: the closed loop's
+    // unbalanced matrix made nalgebra's Schur iteration cycle. The stability
+    // check must end, and what it reads must be the loop's eigenvalues.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/schur_cycles.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let spec = RotorSpec::from_toml_str(&text, path).unwrap();
+    let sys = RotorAmbSystem::from_spec(&spec).expect("a stable loop");
+    let cl = sys
+        .closed_loop(Model::Full, spec.operation.speed_rad_s)
+        .unwrap();
+    let ev = cl.eigenvalues().unwrap();
+    let capped = nalgebra::linalg::Schur::try_new(cl.a.clone(), 1e-15, 100_000).is_some();
+    eprintln!("nalgebra's Schur ends within 1e5 sweeps: {capped}");
+    let n = cl.a.nrows();
+    assert_eq!(ev.len(), n);
+    // Each eigenvalue makes A - lambda I singular: its smallest singular
+    // value is tiny against the matrix's norm; and the trace is their sum.
+    let a = cl.a.map(|x| Complex::new(x, 0.0));
+    let scale = cl.a.norm();
+    for l in ev.iter().filter(|l| l.im >= 0.0).step_by(5) {
+        let m = &a - DMatrix::<Complex<f64>>::identity(n, n) * *l;
+        let smin = m
+            .singular_values()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            smin < 1e-8 * scale,
+            "lambda {l}: sigma_min {smin:e} of {scale:e}"
+        );
+    }
+    let sum: f64 = ev.iter().map(|l| l.re).sum();
+    assert!(
+        (sum - cl.a.trace()).abs() < 1e-9 * cl.a.trace().abs(),
+        "{sum} vs {}",
+        cl.a.trace()
+    );
+    assert!(ev.iter().all(|l| l.re < 0.0));
 }

@@ -57,7 +57,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let feats = extract_all(&runs, &map, &spec)?;
     let paths: Vec<String> = runs.iter().map(|r| path_string(&r.path)).collect();
     rotor.operation.speed_rad_s = operating_speed(&feats, &paths, args.baseline.speed)?;
-    let measurement = crate::oracle::Measurement::clean(&spec, feats[0].dt)
+    let measurement = crate::oracle::Measurement::of_rotor(&spec, &rotor, feats[0].dt)
         .sampled(sampled_loop(&feats, &paths)?, feats[0].ordering);
     let cal = calibrate(&rotor, &spec, &measurement, &feats, &Options::default())?;
     let source = args

@@ -28,7 +28,7 @@ pub struct Args {
     /// Ordered pairs A:B for R_AB(tau) = E{A(t) B(t + tau)} (instead of --signals).
     #[arg(long, value_delimiter = ',', value_name = "A:B,..")]
     pub pairs: Vec<String>,
-    /// Lags: tau_k = k * decimate * dt, k = 0..N.
+    /// Lags: tau_k = k * decimate * dt, k = 0..N-1.
     #[arg(long, value_name = "N", default_value_t = 50)]
     pub lags: usize,
     /// Lag spacing in samples.

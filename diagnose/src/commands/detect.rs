@@ -23,7 +23,7 @@ pub struct Args {
     /// Model file from `diagnose train`.
     #[arg(long, value_name = "MODEL.json")]
     pub model: PathBuf,
-    /// The run to diagnose (CSV record).
+    /// The run to diagnose (CSV or MCAP record).
     pub run: PathBuf,
     /// Family-wise false-alarm rate (default: the model's).
     #[arg(long, value_name = "RATE")]
@@ -61,6 +61,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let feats = extract(&run, &map, &model.features)?;
     model.check_dt(&run.path, feats.dt)?;
     model.check_speed(&run.path, feats.speed_rad_s)?;
+    model.check_step(&run.path, feats.step_s, feats.ordering)?;
     let bank = bank_for(&model)?;
     let v = diagnose(&model, &feats, args.false_alarm, &lo, bank.as_ref())?;
     if args.json {
@@ -85,8 +86,8 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             text.push_str("sidecar: healthy\n");
         }
         text.push_str(&format!(
-            "threshold: per network, the upper {:.2} % prediction bound of healthy MSDs ({} over {} runs); family-wise false-alarm rate <= {:.1} %\n",
-            100.0 * (1.0 - v.false_alarm / v.networks.len() as f64),
+            "threshold: per network, the upper {:.2} % prediction bound of healthy MSDs ({} over {} runs; Bonferroni over the networks and the model-based test); family-wise false-alarm rate <= {:.1} %\n",
+            100.0 * (1.0 - v.false_alarm / (v.networks.len() + usize::from(v.model_fit.is_some())) as f64),
             model.healthy.method,
             model.healthy.runs.len(),
             100.0 * v.false_alarm

@@ -235,7 +235,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         "sensor_outputs": AXES,
         "noise_intensity_n2_s": sys.spec.noise.intensity_n2_s,
         "controller_time_scale_rad_s": sys.transfer_function.time_scale(),
-        "spectral_abscissa_1_s": cl.spectral_abscissa(),
+        "spectral_abscissa_1_s": cl.spectral_abscissa()?,
         "lyapunov_relative_residual": residual,
     });
     let mut meta = meta;
@@ -316,8 +316,7 @@ fn sampled_statistics(
         .map_err(step_err)?;
     let pd = stationary_covariance_discrete(&f, &qd).map_err(step_err)?;
     let pd = (&pd + pd.transpose()) * 0.5;
-    let rho = f
-        .complex_eigenvalues()
+    let rho = rotor_core::linalg::eigenvalues(&f)?
         .iter()
         .map(|z| z.norm())
         .fold(0.0, f64::max);

@@ -8,7 +8,7 @@ use serde_json::{json, Value};
 
 use crate::common::{emit, emit_json};
 use crate::data::{runs_at, Run};
-use crate::diagnosis::{bank_for, diagnose, Verdict};
+use crate::diagnosis::{bank_for, diagnose, Locate, Verdict};
 use crate::error::{Error, Result};
 use crate::features::RunFeatures;
 use crate::model::Model;
@@ -185,9 +185,10 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     for (r, x) in runs.iter().zip(&feats) {
         model.check_dt(&r.path, x.dt)?;
         model.check_speed(&r.path, x.speed_rad_s)?;
+        model.check_step(&r.path, x.step_s, x.ordering)?;
     }
     // Each case diagnosed on its own thread (the model-based refinement of a
-    // faulty case runs the oracle some thirty times).
+    // faulty case runs the oracle a few hundred times).
     let cases: Vec<(Run, RunFeatures, bool)> = runs
         .into_iter()
         .zip(feats)
@@ -251,7 +252,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
                     "true_axis": truth.and_then(|t| t.bearing()).map(|b| b.axis),
                     "verdict_segment": c.verdict.location.as_ref().map(|l| l.segment_name()),
                     "position": c.verdict.location.as_ref().map(|l| l.position.name()),
-                    "xi_estimate": c.verdict.model_fit.as_ref().filter(|_| c.verdict.faulty && c.verdict.location.is_some()).and_then(|m| m.xi()),
+                    "xi_estimate": c.verdict.model_fit.as_ref().filter(|_| c.verdict.faulty && c.verdict.location.is_some() && c.verdict.method == Locate::Model).and_then(|m| m.xi()),
                     "verdict_kind": c.verdict.kind.filter(|_| c.verdict.faulty),
                     "verdict_axis": c.verdict.bearing.as_ref().map(|b| b.axis),
                     "verdict_component": c.verdict.bearing.as_ref().map(|b| b.component),

@@ -160,6 +160,8 @@ pub fn describe(model: &Model) -> String {
         if fs.remove_mean { "removed" } else { "kept" }
     );
     let alpha = model.healthy.false_alarm;
+    // Bonferroni over the networks and, with a baseline, the model-based test.
+    let tests = model.networks.len() + usize::from(model.signature.is_some());
     let mut t = Table::new(&[
         ("net", true),
         ("inputs -> output", true),
@@ -187,7 +189,7 @@ pub fn describe(model: &Model) -> String {
             format!("{:?}", n.fit.stop),
             f(st.typical(), 4),
             f(st.log_sd, 3),
-            f(st.threshold(alpha / model.networks.len() as f64), 4),
+            f(st.threshold(alpha / tests as f64), 4),
         ]);
     }
     text.push_str(&t.render());
@@ -231,6 +233,8 @@ fn summary_json(
     t_train: f64,
 ) -> serde_json::Value {
     let alpha = model.healthy.false_alarm;
+    // Bonferroni over the networks and, with a baseline, the model-based test.
+    let tests = model.networks.len() + usize::from(model.signature.is_some());
     json!({
         "model": path.display().to_string(),
         "runs": model.training.runs.iter().map(|r| &r.0).collect::<Vec<_>>(),
@@ -245,7 +249,7 @@ fn summary_json(
             "stop": n.fit.stop,
             "healthy_msd": st.typical(),
             "log_sd": st.log_sd,
-            "threshold": st.threshold(alpha / model.networks.len() as f64),
+            "threshold": st.threshold(alpha / tests as f64),
         })).collect::<Vec<_>>(),
         "healthy": model.healthy,
         "false_alarm": alpha,

@@ -75,7 +75,9 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         // Rows y_d1..y_d4, z_d1..z_d4 of the disc outputs.
         let c = sm.c_disc.rows(0, 8).into_owned();
         let y = unbalance_response(&sm.a, &sm.b_force, &c, &unbalance, speed);
-        let stable = sm.a.complex_eigenvalues().iter().all(|l| l.re < 0.0);
+        let stable = rotor_core::linalg::eigenvalues(&sm.a)?
+            .iter()
+            .all(|l| l.re < 0.0);
         Ok(Point {
             speed_rad_s: speed,
             stable,

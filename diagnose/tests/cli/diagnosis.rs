@@ -343,3 +343,80 @@ fn training_is_bit_identical_for_the_same_seed() {
     assert!(a == b, "same seed, same model file");
     assert!(a != c, "another seed, another model");
 }
+
+#[test]
+fn calibrate_writes_a_rotor_file_that_loads_and_refuses_one_run() {
+    let dir = campaign();
+    let out = dir.join("calibrated.toml");
+    let healthy: Vec<String> = (1..=5)
+        .map(|s| {
+            dir.join(format!("healthy-seed{s}.csv"))
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    let mut args = vec![
+        "calibrate",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+        "--healthy",
+    ];
+    args.extend(healthy.iter().map(String::as_str));
+    let v = json(&args);
+    let cal = &v["calibration"];
+    // The runs are the rotor file's own model (synthetic, no measurement
+    // noise): the fit stays at the file's values within its errors, and the
+    // misfit is at its chi-square expectation.
+    assert!(cal["converged"].as_bool().unwrap(), "{cal}");
+    assert!(cal["z"].as_f64().unwrap().abs() < 3.0, "{cal}");
+    let est = cal["estimates"].as_array().unwrap();
+    let e = est
+        .iter()
+        .find(|e| e["field"] == "shaft.youngs_modulus_pa")
+        .unwrap();
+    if e["identified"].as_bool().unwrap() {
+        let (value, nominal, se) = (
+            e["value"].as_f64().unwrap(),
+            e["nominal"].as_f64().unwrap(),
+            e["se"].as_f64().unwrap(),
+        );
+        assert!((value - nominal).abs() < 4.0 * se, "{e}");
+    }
+    // The file loads wherever a rotor file does.
+    let m = run(&[
+        "modes",
+        "--rotor",
+        out.to_str().unwrap(),
+        "--speed",
+        "315",
+        "--json",
+    ]);
+    assert_eq!(m.code, 0, "{}", m.stderr);
+    // One run cannot scale the covariance: refused, not guessed.
+    let one = run(&[
+        "calibrate",
+        "--out",
+        dir.join("one.toml").to_str().unwrap(),
+        "--healthy",
+        healthy[0].as_str(),
+    ]);
+    assert_eq!(one.code, 2, "{}", one.stderr);
+    assert!(one.stderr.contains("at least 2"), "{}", one.stderr);
+}
+
+#[test]
+fn a_run_at_another_speed_than_the_model_is_refused_naming_both() {
+    let dir = campaign();
+    let m = model();
+    let mut c = Case::healthy("healthy-fast", 200, 3.0);
+    c.spec.operation.speed_rad_s = 250.0;
+    let path = c.write(dir).unwrap();
+    let r = run(&["detect", "--model", m, path.to_str().unwrap()]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("250") && r.stderr.contains("315"),
+        "{}",
+        r.stderr
+    );
+}

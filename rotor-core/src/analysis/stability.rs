@@ -73,7 +73,7 @@ mod tests {
         for speed in [0.0, 315.0, 472.5] {
             let s = sys.loop_stability(Model::Full, speed).unwrap();
             let cl = sys.closed_loop(Model::Full, speed).unwrap();
-            let direct = cl.spectral_abscissa();
+            let direct = cl.spectral_abscissa().unwrap();
             assert!(
                 (s.spectral_abscissa - direct).abs() < 1e-6 * direct.abs(),
                 "{speed}: {} vs {direct}",

@@ -84,6 +84,28 @@ pub struct AmbFault {
 }
 
 impl AmbFault {
+    /// An actuator of `axis` giving `force_factor` of its nominal force per
+    /// current (0.9: a 10 % loss), the probe sound.
+    pub fn actuator(axis: Axis, force_factor: f64) -> AmbFault {
+        AmbFault {
+            axis,
+            force_factor,
+            sensor_gain: 1.0,
+            sensor_offset_m: 0.0,
+        }
+    }
+
+    /// A probe of `axis` reading `sensor_gain` times the displacement
+    /// (1.05: 5 % too much), the actuator sound.
+    pub fn probe(axis: Axis, sensor_gain: f64) -> AmbFault {
+        AmbFault {
+            axis,
+            force_factor: 1.0,
+            sensor_gain,
+            sensor_offset_m: 0.0,
+        }
+    }
+
     /// The condition of every axis, healthy but this one.
     pub fn conditions(&self) -> [AxisCondition; 4] {
         let mut c = [AxisCondition::NOMINAL; 4];

@@ -37,4 +37,18 @@ pub use lyapunov::{
 };
 pub use psd::psd_factor;
 pub use schur::{real_schur, RealSchur};
+
+/// Eigenvalues of a real matrix: balanced, then our real Schur form, which
+/// ends with an error where nalgebra's `complex_eigenvalues` can cycle
+/// forever (it did, on an unbalanced 120-state closed loop).
+pub fn eigenvalues(
+    a: &nalgebra::DMatrix<f64>,
+) -> crate::error::Result<Vec<nalgebra::Complex<f64>>> {
+    let (ab, _) = balance::balance(a);
+    Ok(real_schur(&ab)?
+        .eigenvalues()
+        .into_iter()
+        .map(|(re, im)| nalgebra::Complex::new(re, im))
+        .collect())
+}
 pub use vanloan::{discretize, van_loan, zoh, Discretization};
