@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Diagnosis rates over noise seeds (issue 5), printed as the README's tables.
 
-    python3 bench/diagnosis_study.py                 # 20 seeds x 100 s: ~5 min on 2 cores
+    python3 bench/diagnosis_study.py                 # 20 seeds x 60 s: ~15 min on 2 cores
     python3 bench/diagnosis_study.py --no-run        # re-print bench/data/diagnosis_study.json
-    python3 bench/diagnosis_study.py --seeds 5 --duration 60
+    python3 bench/diagnosis_study.py --seeds 5 --duration 100 --sweep-seeds 10
 
 Runs `cargo run --release -p diagnose --example study` (the model core's
 sampled loop, bit-identical to the FMUs under cosim, straight into the
@@ -33,8 +33,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--no-run", action="store_true")
     ap.add_argument("--seeds", type=int, default=20)
-    ap.add_argument("--sweep-seeds", type=int, default=10)
-    ap.add_argument("--duration", type=float, default=100.0)
+    ap.add_argument("--sweep-seeds", type=int, default=3)
+    ap.add_argument("--duration", type=float, default=60.0)
     a = ap.parse_args()
     if not a.no_run:
         cmd = ["cargo", "run", "--release", "-q", "-p", "diagnose", "--example", "study", "--",

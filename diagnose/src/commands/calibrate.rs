@@ -127,7 +127,7 @@ pub fn describe(cal: &Calibration) -> String {
         .filter(|e| e.field.starts_with("measurement_noise.") && !e.identified)
         .count();
     s.push_str(&format!(
-        "\nMeasurement noise: variance per sample of white noise on each recorded signal; {held_noise} signal(s) not identifiable (held at 0, not listed).\n\
+        "\nMeasurement noise: variance per sample of white noise on each recorded signal; {held_noise} signal(s) not identifiable (held at the file's value, 0 unless its [measurement_noise] says otherwise; not listed).\n\
          Misfit of the mean of the healthy runs (chi-square units, covariance x kappa = {:.2}): file {} -> calibrated {} for {} expected (z = {:.1}); {} iterations{}, {:.1} s.\n\
          Singular values of the weighted Jacobian (relative units): {}\n",
         cal.kappa,
