@@ -411,7 +411,10 @@ fn a_run_at_another_speed_than_the_model_is_refused_naming_both() {
     let m = model();
     let mut c = Case::healthy("healthy-fast", 200, 3.0);
     c.spec.operation.speed_rad_s = 250.0;
-    let path = c.write(dir).unwrap();
+    // Its own folder: the campaign's is read whole by the report test.
+    let other = dir.with_file_name("diagnose-other-speed");
+    std::fs::create_dir_all(&other).unwrap();
+    let path = c.write(&other).unwrap();
     let r = run(&["detect", "--model", m, path.to_str().unwrap()]);
     assert_eq!(r.code, 2, "{}", r.stderr);
     assert!(
