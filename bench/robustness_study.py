@@ -4,6 +4,7 @@
     python3 bench/robustness_study.py                 # 20 rotors x 13 runs x 60 s (about an hour on 2 cores)
     python3 bench/robustness_study.py --no-run        # re-print bench/data/robustness_study.json
     python3 bench/robustness_study.py --rotors 5 --duration 60
+    python3 bench/robustness_study.py --resume        # go on after the rotors the JSON has
 
 Runs `cargo run --release -p diagnose --example robustness` (the model core's
 sampled loop, bit-identical to the FMUs under cosim, straight into the
@@ -72,11 +73,15 @@ def main():
     ap.add_argument("--healthy", type=int, default=2)
     ap.add_argument("--faults", type=int, default=5)
     ap.add_argument("--out", type=Path, default=DATA)
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the rotors --out already has (same settings) and run the rest")
     a = ap.parse_args()
     if not a.no_run:
         cmd = ["cargo", "run", "--release", "-q", "-p", "diagnose", "--example", "robustness", "--",
                "--rotors", str(a.rotors), "--duration", str(a.duration), "--train", str(a.train),
                "--healthy", str(a.healthy), "--faults", str(a.faults), "--out", str(a.out)]
+        if a.resume:
+            cmd.append("--resume")
         a.out.parent.mkdir(parents=True, exist_ok=True)
         subprocess.run(cmd, cwd=ROOT, check=True)
     d = json.loads(a.out.read_text())

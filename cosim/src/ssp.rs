@@ -4,6 +4,14 @@
 //! the scenario's parameter values as a parameter set per component
 //! (`resources/<scenario>-<role>.ssv`, both sets named after the scenario:
 //! ecos applies them with `init(parameter_set = "<scenario>")`).
+//!
+//! OMSimulator's command line (`OMSimulator file.ssp`) needs two more
+//! things, both harmless to the other masters: model and system names that
+//! are identifiers (the scenario's name, `-` and all, stays in the
+//! system's description), and OpenModelica's vendor annotation on the
+//! system naming its fixed-step master with the scenario's step; its
+//! annotation on the default experiment names the result file
+//! (`<model>_res.csv`). Plain SSP 1.0 otherwise.
 
 use std::fmt::Write as _;
 use std::io::Write;
@@ -20,6 +28,9 @@ use crate::scenario::Case;
 const SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+/// OpenModelica's namespace for its vendor annotations (as OMSimulator writes it).
+const OMS: &str =
+    "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 
 fn ssc_type(v: &Variable) -> &'static str {
     match v.ty {
@@ -89,14 +100,32 @@ fn connectors(role: Role, b: &Binding) -> Vec<(Variable, &'static str)> {
     out
 }
 
+/// The name of the system inside the model (`<model>.rotor_amb.plant.d1_y`
+/// in OMSimulator's results).
+pub const SYSTEM_NAME: &str = "rotor_amb";
+
+/// `name` as an identifier (`[A-Za-z_][A-Za-z0-9_]*`): other characters
+/// become `_`, and a leading digit gets a `_` before it.
+pub fn identifier(name: &str) -> String {
+    let mut id: String = name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    if id.chars().next().is_none_or(|c| c.is_ascii_digit()) {
+        id.insert(0, '_');
+    }
+    id
+}
+
 pub fn ssd(case: &Case, b: &Binding, fmus: [&Fmu; 2]) -> String {
     let mut x = String::new();
     let e = |s: &str| escape(s).into_owned();
+    let model = identifier(&case.name);
     let _ = writeln!(x, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>");
-    let _ = writeln!(x, "<ssd:SystemStructureDescription xmlns:ssd=\"{SSD}\" xmlns:ssc=\"{SSC}\" xmlns:ssv=\"{SSV}\" version=\"1.0\" name=\"{}\" generationTool=\"cosim {}\">", e(&case.name), env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(x, "<ssd:SystemStructureDescription xmlns:ssd=\"{SSD}\" xmlns:ssc=\"{SSC}\" xmlns:ssv=\"{SSV}\" xmlns:oms=\"{OMS}\" version=\"1.0\" name=\"{model}\" generationTool=\"cosim {}\">", env!("CARGO_PKG_VERSION"));
     let _ = writeln!(
         x,
-        "  <ssd:System name=\"{}\" description=\"{}\">",
+        "  <ssd:System name=\"{SYSTEM_NAME}\" description=\"{}: {}\">",
         e(&case.name),
         e(case
             .description
@@ -129,6 +158,10 @@ pub fn ssd(case: &Case, b: &Binding, fmus: [&Fmu; 2]) -> String {
         let _ = writeln!(x, "      <ssd:Connection startElement=\"{}\" startConnector=\"{}\" endElement=\"{}\" endConnector=\"{}\"/>", c.from.0.name(), e(&c.from.1.name), c.to.0.name(), e(&c.to.1.name));
     }
     let _ = writeln!(x, "    </ssd:Connections>");
+    // OMSimulator: its fixed-step (Jacobi) master at the scenario's step.
+    let _ = writeln!(x, "    <ssd:Annotations>");
+    let _ = writeln!(x, "      <ssc:Annotation type=\"org.openmodelica\"><oms:Annotations><oms:SimulationInformation><oms:FixedStepMaster description=\"oms-ma\" stepSize=\"{:?}\" relativeTolerance=\"0.0001\"/></oms:SimulationInformation></oms:Annotations></ssc:Annotation>", case.step_s);
+    let _ = writeln!(x, "    </ssd:Annotations>");
     let _ = writeln!(x, "  </ssd:System>");
     let ordering = serde_json::to_value(case.ordering)
         .ok()
@@ -140,10 +173,36 @@ pub fn ssd(case: &Case, b: &Binding, fmus: [&Fmu; 2]) -> String {
         case.duration_s
     );
     let _ = writeln!(x, "    <ssd:Annotations>");
+    let _ = writeln!(x, "      <ssc:Annotation type=\"org.openmodelica\"><oms:Annotations><oms:SimulationInformation resultFile=\"{model}_res.csv\" loggingInterval=\"0\" bufferSize=\"10\" signalFilter=\"{SIGNAL_FILTER}\"/></oms:Annotations></ssc:Annotation>");
     let _ = writeln!(x, "      <ssc:Annotation type=\"org.rotor-amb.cosim\"><cosim:Experiment xmlns:cosim=\"urn:rotor-amb:cosim\" stepSize=\"{:?}\" ordering=\"{ordering}\" seed=\"{}\"/></ssc:Annotation>", case.step_s, case.seed);
     let _ = writeln!(x, "    </ssd:Annotations>");
     let _ = writeln!(x, "  </ssd:DefaultExperiment>");
     let _ = writeln!(x, "</ssd:SystemStructureDescription>");
+    x
+}
+
+/// OMSimulator's list of the signals to write to its result file.
+const SIGNAL_FILTER: &str = "resources/signalFilter.xml";
+
+/// The scenario's recorded signals as OMSimulator's signal filter, so that
+/// its result file holds the columns cosim's record has (`MODEL.SYSTEM.`
+/// before each).
+pub fn signal_filter(case: &Case, b: &Binding) -> String {
+    let model = identifier(&case.name);
+    let mut x = String::new();
+    let _ = writeln!(x, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>");
+    let _ = writeln!(x, "<oms:SignalFilter xmlns:oms=\"{OMS}\" version=\"1.0\">");
+    for c in &b.columns {
+        let _ = writeln!(
+            x,
+            "  <oms:Variable name=\"{model}.{SYSTEM_NAME}.{}.{}\" type=\"{}\" kind=\"{}\"/>",
+            c.role.name(),
+            escape(c.var.name.as_str()),
+            ssc_type(&c.var),
+            escape(c.var.causality.as_str())
+        );
+    }
+    let _ = writeln!(x, "</oms:SignalFilter>");
     x
 }
 
@@ -190,6 +249,7 @@ pub fn write(out: &Path, case: &Case, b: &Binding, fmus: [&Fmu; 2]) -> Result<()
         ssd(case, b, fmus).as_bytes(),
         deflate,
     )?;
+    put(SIGNAL_FILTER, signal_filter(case, b).as_bytes(), deflate)?;
     for role in Role::BOTH {
         let f = fmus[role.index()];
         let bytes = std::fs::read(&f.path)

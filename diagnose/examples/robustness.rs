@@ -136,6 +136,10 @@ fn main() {
                 .collect()
         })
         .unwrap_or_else(|| vec![0.0, 0.05, 0.2]);
+    // `--resume`: keep the rotors an earlier run of the same study wrote to
+    // `--out` and go on from the next (every rotor's runs and seeds are
+    // fixed by its index, so the result is the one an unbroken run gives).
+    let resume = std::env::args().any(|a| a == "--resume");
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let fspec = FeatureSpec::default();
     let plan = FeaturePlan::new(&fspec).expect("feature plan");
@@ -175,23 +179,54 @@ fn main() {
         }
         plants.push(plant);
     }
+    let mut rows = Vec::new();
+    let mut calibrations = Vec::new();
+    let mut first = 0;
+    let mut wall_before = 0.0;
+    if let (true, Some(p)) = (resume, &out_path) {
+        if let Ok(text) = std::fs::read_to_string(p) {
+            let prev: serde_json::Value =
+                serde_json::from_str(&text).expect("--resume: --out is not JSON");
+            let same = prev["duration_s"] == json!(duration)
+                && prev["train_runs"] == json!(n_train)
+                && prev["healthy_runs"] == json!(n_healthy)
+                && prev["fault_runs"] == json!(n_faults)
+                && prev["spread"] == json!(spread)
+                && prev["noise_levels"] == json!(levels)
+                && prev.get("seed").is_none_or(|s| *s == json!(seed0));
+            assert!(same, "--resume: {p} is a study with other settings");
+            first = prev["rotors"].as_u64().expect("rotors") as usize;
+            wall_before = prev["wall_s"].as_f64().unwrap_or(0.0);
+            rows = prev["runs"].as_array().expect("runs").clone();
+            calibrations = prev["calibrations"]
+                .as_array()
+                .expect("calibrations")
+                .clone();
+            eprintln!("robustness: resuming after {first} rotors of {p}");
+        }
+    }
+    // Jobs are in rotor order: the ones still to run are a tail.
+    let offset = jobs
+        .iter()
+        .position(|j| j.rotor >= first)
+        .unwrap_or(jobs.len());
     eprintln!(
         "robustness: {rotors} rotors, {} runs of {duration} s, noise {levels:?} of each signal's std, {threads} threads",
-        jobs.len()
+        jobs.len() - offset
     );
     let t0 = Instant::now();
     let done = std::sync::atomic::AtomicUsize::new(0);
-    // feats[job][level]
-    let feats: Vec<Vec<RunFeatures>> = parallel(&jobs, threads, |j| {
+    // feats[job - offset][level]
+    let feats: Vec<Vec<RunFeatures>> = parallel(&jobs[offset..], threads, |j| {
         let f = diagnose::synth::simulate_features(
             &j.spec, &j.name, j.seed, duration, H, DECIMATION, &fspec, &plan, &noise_sd,
         )
         .unwrap_or_else(|e| panic!("{}: {e}", j.name));
         let d = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
-        if d.is_multiple_of(20) || d == jobs.len() {
+        if d.is_multiple_of(20) || d == jobs.len() - offset {
             eprintln!(
                 "  {d}/{} runs, {:.0} s",
-                jobs.len(),
+                jobs.len() - offset,
                 t0.elapsed().as_secs_f64()
             );
         }
@@ -210,15 +245,13 @@ fn main() {
         ..LocateOptions::default()
     };
     let dt = DECIMATION as f64 * H;
-    let mut rows = Vec::new();
-    let mut calibrations = Vec::new();
-    for (r, plant) in plants.iter().enumerate() {
+    for (r, plant) in plants.iter().enumerate().skip(first) {
         for (li, &level) in levels.iter().enumerate() {
             let idx: Vec<usize> = (0..jobs.len()).filter(|&i| jobs[i].rotor == r).collect();
             let train_feats: Vec<RunFeatures> = idx
                 .iter()
                 .filter(|&&i| jobs[i].group == "train")
-                .map(|&i| feats[i][li].clone())
+                .map(|&i| feats[i - offset][li].clone())
                 .collect();
             let names: Vec<String> = train_feats.iter().map(|f| f.name.clone()).collect();
             let model0 = train(&fspec, &train_feats, &names, &opts, None).expect("training");
@@ -304,7 +337,7 @@ fn main() {
                 .collect();
             let part: Vec<serde_json::Value> = parallel(&tests, threads, |&i| {
                 let j = &jobs[i];
-                let f = &feats[i][li];
+                let f = &feats[i - offset][li];
                 let truth = j.spec.true_faults().expect("truth");
                 let shaft = truth.first().and_then(TrueFault::shaft);
                 let rule = from_msds(&m_file, &msds(&m_file, f), None, &by_msd, None);
@@ -359,7 +392,7 @@ fn main() {
             "rotors": r + 1, "rotors_planned": rotors, "duration_s": duration, "train_runs": n_train,
             "healthy_runs": n_healthy, "fault_runs": n_faults, "spread": spread,
             "noise_levels": levels, "signal_std": std, "signals": plan.signals,
-            "wall_s": t0.elapsed().as_secs_f64(),
+            "seed": seed0, "wall_s": wall_before + t0.elapsed().as_secs_f64(),
             "calibrations": calibrations,
             "runs": rows,
         });

@@ -15,7 +15,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::corr::{CorrOptions, Correlations, Correlator, Estimator};
-use crate::data::{ColumnMap, Run, TimeAxis};
+use crate::data::{ReadOptions, Run, TimeAxis};
 use crate::error::{Error, Result};
 
 /// One correlation feature: the mean of `R_ab` over `pairs` (one per plane).
@@ -263,7 +263,7 @@ pub struct RunFeatures {
 /// with fewer than `min_samples` samples after the skip is refused.
 pub fn correlate_run(
     run: &Run,
-    map: &ColumnMap,
+    read: &ReadOptions,
     signals: &[String],
     pairs: &[(usize, usize)],
     options: CorrOptions,
@@ -272,7 +272,7 @@ pub fn correlate_run(
 ) -> Result<(Correlations, TimeAxis)> {
     let mut corr = Correlator::new(signals.len(), pairs, options);
     let mut start: Option<f64> = None;
-    let axis = run.read(map, signals, &mut |row| {
+    let axis = run.read(read, signals, &mut |row| {
         let t0 = *start.get_or_insert(row.t);
         // A tolerance of half a sample against the rounding of t = k h.
         if row.t - t0 >= skip_s - 1e-9 * skip_s.max(1.0) {
@@ -388,12 +388,12 @@ impl FeaturePlan {
     }
 }
 
-pub fn extract(run: &Run, map: &ColumnMap, spec: &FeatureSpec) -> Result<RunFeatures> {
+pub fn extract(run: &Run, read: &ReadOptions, spec: &FeatureSpec) -> Result<RunFeatures> {
     let plan = FeaturePlan::new(spec)?;
     // The networks see every lag: at least twice the largest lag of data.
     let (c, axis) = correlate_run(
         run,
-        map,
+        read,
         &plan.signals,
         &plan.pairs,
         plan.options,

@@ -206,8 +206,16 @@ pub fn predict(
     m: &Measurement,
     with_covariance: bool,
 ) -> Result<Prediction> {
-    let sys = RotorAmbSystem::from_spec(rotor)?;
+    // No separate eigenvalue check of the loop (it cost as much as the rest
+    // of a prediction): both Ljapunov solvers below refuse an unstable loop.
+    let sys = RotorAmbSystem::without_loop_check(rotor)?;
     let cl = sys.closed_loop(FeModel::Full, rotor.operation.speed_rad_s)?;
+    let unstable = |e: rotor_core::RotorError| {
+        Error::Diagnosis(format!(
+            "model-based location: the rotor model's closed loop at {} rad/s: {e}",
+            rotor.operation.speed_rad_s
+        ))
+    };
     let signals = spec.signals();
     if m.noise_var.len() != signals.len() {
         return Err(Error::Diagnosis(format!(
@@ -229,14 +237,14 @@ pub fn predict(
         None => {
             let q = &cl.b_force * sys.noise_intensity() * cl.b_force.transpose();
             // Eq. (21)
-            let p = stationary_covariance(&cl.a, &q)?;
+            let p = stationary_covariance(&cl.a, &q).map_err(unstable)?;
             (p, expm(&(&cl.a * m.dt)))
         }
         Some(r) => {
             let h = m.step_s.expect("steps_per_sample");
             let (f, q) =
                 sampled_loop_matrices(&cl.plant, &cl.controller, &sys.noise(), m.ordering, h)?;
-            let p = stationary_covariance_discrete(&f, &q)?;
+            let p = stationary_covariance_discrete(&f, &q).map_err(unstable)?;
             (p, matrix_power(&f, r))
         }
     };
@@ -399,7 +407,8 @@ fn covariance(
 /// every signal), so some ridge is always needed.
 #[derive(Debug, Clone)]
 pub struct Weight {
-    chol: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    /// The lower factor `L`, `Sigma + ridge = L L^T`.
+    l: DMatrix<f64>,
     pub ridge: f64,
 }
 
@@ -413,10 +422,7 @@ impl Weight {
                 m[(i, i)] += ridge * scale;
             }
             if let Some(l) = rotor_core::linalg::cholesky_lower(&m) {
-                return Ok(Weight {
-                    chol: nalgebra::Cholesky::pack_dirty(l),
-                    ridge,
-                });
+                return Ok(Weight { l, ridge });
             }
             ridge *= 10.0;
             if ridge > 1.0 {
@@ -429,24 +435,26 @@ impl Weight {
 
     /// `Sigma^-1 v`.
     pub fn solve(&self, v: &DVector<f64>) -> DVector<f64> {
-        self.chol.solve(v)
+        let mut x = DMatrix::from_column_slice(v.len(), 1, v.as_slice());
+        rotor_core::linalg::cholesky_solve_in_place(&self.l, &mut x);
+        DVector::from_column_slice(x.as_slice())
     }
 
     /// `L^-1 v` with `Sigma = L L^T`: whitened residuals (`|L^-1 v|^2 = v^T Sigma^-1 v`).
     pub fn whiten(&self, v: &DVector<f64>) -> DVector<f64> {
-        let mut x = v.clone();
-        self.chol.l_dirty().solve_lower_triangular_mut(&mut x);
-        x
+        let mut x = DMatrix::from_column_slice(v.len(), 1, v.as_slice());
+        rotor_core::linalg::solve_lower_in_place(&self.l, &mut x);
+        DVector::from_column_slice(x.as_slice())
     }
 
-    /// `L^-1 M` column by column.
+    /// `L^-1 M`, all columns in one pass over `L`.
     pub fn whiten_matrix(&self, m: &DMatrix<f64>) -> DMatrix<f64> {
         let mut x = m.clone();
-        self.chol.l_dirty().solve_lower_triangular_mut(&mut x);
+        rotor_core::linalg::solve_lower_in_place(&self.l, &mut x);
         x
     }
 
     pub fn n(&self) -> usize {
-        self.chol.l_dirty().nrows()
+        self.l.nrows()
     }
 }

@@ -9,7 +9,7 @@ use crate::calibrate::{calibrate, Calibration, Options as CalibrationOptions};
 use crate::oracle::Measurement;
 
 use crate::corr::Estimator;
-use crate::data::{runs_at, ColumnMap, Run};
+use crate::data::{runs_at, ColumnMap, ReadOptions, Run};
 use crate::diagnosis::{Locate, LocateOptions};
 use crate::error::{Error, Result};
 use crate::features::{extract, table3, FeatureSpec, Planes, RunFeatures};
@@ -23,11 +23,19 @@ pub struct ColumnArgs {
     /// FMU variable names, bare or with any `<prefix>.` (SSP masters).
     #[arg(long, value_name = "FILE")]
     pub columns: Option<PathBuf>,
+    /// Refuse a CSV record cut short (its last line without a line end: the
+    /// recorder stopped mid-write) instead of reading it without that row.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 impl ColumnArgs {
-    pub fn load(&self) -> Result<ColumnMap> {
-        ColumnMap::load(self.columns.as_deref())
+    /// How the records are read.
+    pub fn load(&self) -> Result<ReadOptions> {
+        Ok(ReadOptions {
+            columns: ColumnMap::load(self.columns.as_deref())?,
+            strict: self.strict,
+        })
     }
 }
 
@@ -97,8 +105,12 @@ pub fn collect_runs(paths: &[PathBuf]) -> Result<Vec<Run>> {
 }
 
 /// Features of every run, two at a time; the first error (in run order) wins.
-pub fn extract_all(runs: &[Run], map: &ColumnMap, spec: &FeatureSpec) -> Result<Vec<RunFeatures>> {
-    parallel(runs, threads(), |r| extract(r, map, spec))
+pub fn extract_all(
+    runs: &[Run],
+    read: &ReadOptions,
+    spec: &FeatureSpec,
+) -> Result<Vec<RunFeatures>> {
+    parallel(runs, threads(), |r| extract(r, read, spec))
         .into_iter()
         .collect()
 }

@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 use std::time::Duration;
 
-use diagnose::data::{csv, mcap, ColumnMap};
+use diagnose::data::{csv, mcap, ReadOptions};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 
@@ -36,7 +36,7 @@ const SIGNALS: [&str; 3] = ["d1_y", "d2_y", "x_y1_1"];
 /// One read, rows as bit patterns.
 fn read(kind: Kind, bytes: Vec<u8>) -> Result<Rows, String> {
     let signals: Vec<String> = SIGNALS.iter().map(|s| s.to_string()).collect();
-    let map = ColumnMap::default();
+    let read = ReadOptions::default();
     let mut rows = Vec::new();
     let mut sink = |r: diagnose::data::Row<'_>| {
         rows.push((
@@ -47,8 +47,14 @@ fn read(kind: Kind, bytes: Vec<u8>) -> Result<Rows, String> {
     };
     let src = Cursor::new(bytes);
     let got = match kind {
-        Kind::Csv => csv::read_from(Path::new("fuzz.csv"), src, &map, &signals, &mut sink),
-        Kind::Mcap => mcap::read_from(Path::new("fuzz.mcap"), src, &map, &signals, &mut sink),
+        Kind::Csv => csv::read_from(Path::new("fuzz.csv"), src, &read, &signals, &mut sink),
+        Kind::Mcap => mcap::read_from(
+            Path::new("fuzz.mcap"),
+            src,
+            &read.columns,
+            &signals,
+            &mut sink,
+        ),
     };
     got.map(|_| rows).map_err(|e| e.to_string())
 }
@@ -194,6 +200,69 @@ fn every_truncation_of_an_mcap_is_refused() {
                 m.contains("truncated MCAP") || (cut == 0 && m.contains("empty file")),
                 "{name} cut at {cut}: {m}"
             );
+        }
+    }
+}
+
+/// A CSV cut at any byte (a recorder killed mid-write) reads as the rows
+/// whose line ends it holds, bit for bit, and never as a row cut short:
+/// `...,3.716119` of `3.716119e-7` must not become a sample. Under
+/// `strict` every cut inside a row is refused and names the cut.
+#[test]
+fn every_cut_of_a_csv_keeps_the_whole_rows_only() {
+    let signals: Vec<String> = SIGNALS.iter().map(|s| s.to_string()).collect();
+    for (name, bytes) in corpus(Kind::Csv)
+        .into_iter()
+        .filter(|(n, _)| n.starts_with("ok-"))
+    {
+        let full = checked(Kind::Csv, &bytes)
+            .unwrap()
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let header_end = bytes.iter().position(|&b| b == b'\n').unwrap() + 1;
+        for cut in header_end..bytes.len() {
+            let prefix = &bytes[..cut];
+            // Data lines ended inside the prefix (a CRLF cut before its LF is ended).
+            let mut ended = prefix[header_end..].iter().filter(|&&b| b == b'\n').count();
+            if prefix.last() == Some(&b'\r') {
+                ended += 1;
+            }
+            let got =
+                checked(Kind::Csv, prefix).unwrap_or_else(|e| panic!("{name} cut at {cut}: {e}"));
+            match got {
+                Ok(rows) => {
+                    assert_eq!(rows.len(), ended, "{name} cut at {cut}: rows");
+                    assert_eq!(rows[..], full[..ended], "{name} cut at {cut}: values");
+                }
+                // Fewer than two whole rows: too short to be a record.
+                Err(e) => assert!(
+                    ended < 2 && e.contains("data row"),
+                    "{name} cut at {cut}: {e}"
+                ),
+            }
+            let mid_row = !matches!(prefix.last(), Some(b'\n' | b'\r'));
+            let mut rows = 0;
+            let strict = csv::read_from(
+                Path::new("cut.csv"),
+                Cursor::new(prefix.to_vec()),
+                &ReadOptions {
+                    strict: true,
+                    ..ReadOptions::default()
+                },
+                &signals,
+                &mut |_| {
+                    rows += 1;
+                    Ok(())
+                },
+            );
+            if mid_row {
+                let e = strict
+                    .expect_err(&format!("{name} cut at {cut}: strict"))
+                    .to_string();
+                assert!(
+                    e.contains("cut.csv") && e.contains("cut record"),
+                    "{name} cut at {cut}: {e}"
+                );
+            }
         }
     }
 }

@@ -307,6 +307,7 @@ impl<'p> Rows<'p> {
             sink(Row {
                 t: row_time,
                 values: &self.values,
+                at: no,
             })?;
         }
         Ok(())

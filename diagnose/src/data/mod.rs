@@ -7,6 +7,7 @@
 pub mod columns;
 pub mod csv;
 mod flat_json;
+pub mod guard;
 pub mod mcap;
 pub mod sidecar;
 
@@ -23,6 +24,17 @@ use crate::error::{Error, Result};
 pub struct Row<'a> {
     pub t: f64,
     pub values: &'a [f64],
+    /// Where it is in the file, for errors: the CSV line, the MCAP message number.
+    pub at: u64,
+}
+
+/// How records are read: which column holds which signal, and whether a
+/// record cut short (a recorder killed mid-write) is refused instead of
+/// read without its cut last row.
+#[derive(Debug, Clone, Default)]
+pub struct ReadOptions {
+    pub columns: ColumnMap,
+    pub strict: bool,
 }
 
 pub type RowSink<'a> = dyn FnMut(Row<'_>) -> Result<()> + 'a;
@@ -93,17 +105,31 @@ impl Run {
         self.sidecar.as_ref().map(|s| s.faults.is_empty())
     }
 
-    /// Streams the record's `signals` into `sink`.
+    /// Streams the record's `signals` into `sink`; a sample far outside its
+    /// signal's range ([`guard`]) refuses the record once it is read.
     pub fn read(
         &self,
-        map: &ColumnMap,
+        read: &ReadOptions,
         signals: &[String],
         sink: &mut RowSink<'_>,
     ) -> Result<TimeAxis> {
-        match Format::of(&self.path) {
-            Some(Format::Mcap) => mcap::read(&self.path, map, signals, sink),
-            _ => csv::read(&self.path, map, signals, sink),
-        }
+        let mut range = guard::RangeGuard::new(signals.len());
+        let mut guarded = |row: Row<'_>| {
+            range.push(&row);
+            sink(row)
+        };
+        let axis = match Format::of(&self.path) {
+            Some(Format::Mcap) => mcap::read(&self.path, &read.columns, signals, &mut guarded)?,
+            _ => csv::read(&self.path, read, signals, &mut guarded)?,
+        };
+        let unit = match Format::of(&self.path) {
+            Some(Format::Mcap) => "message",
+            _ => "line",
+        };
+        range
+            .check(signals, unit)
+            .map_err(|m| Error::data(&self.path, m))?;
+        Ok(axis)
     }
 }
 

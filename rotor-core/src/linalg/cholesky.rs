@@ -88,6 +88,85 @@ pub fn cholesky_lower(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     Some(l)
 }
 
+/// Solves `L X = B` in place for a lower factor `L` (as [`cholesky_lower`]
+/// gives it) and any number of right-hand sides.
+///
+/// Why not nalgebra's `solve_lower_triangular_mut`: it walks `L` once per
+/// right-hand side through strided generic code; a 2200-feature covariance
+/// factor is 19 MB, so that is memory-bound many times over. Here `L` is
+/// read once for all columns. Each column gets exactly nalgebra's sequence
+/// of operations (divide by the pivot, then `b -= x_i L[i+1.., i]`), so the
+/// result is bit-identical to it (tested): diagnoses made before do not move.
+pub fn solve_lower_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
+    let n = l.nrows();
+    assert!(
+        l.is_square() && b.nrows() == n,
+        "solve_lower_in_place: shapes"
+    );
+    let ls = l.as_slice();
+    let bs = b.as_mut_slice();
+    for i in 0..n {
+        let diag = ls[i * n + i];
+        let below = &ls[i * n + i + 1..(i + 1) * n];
+        for col in bs.chunks_exact_mut(n) {
+            let coeff = col[i] / diag;
+            col[i] = coeff;
+            let neg = -coeff;
+            for (y, x) in col[i + 1..].iter_mut().zip(below) {
+                *y += neg * x;
+            }
+        }
+    }
+}
+
+/// Solves `L^T X = B` in place (the second half of a Cholesky solve), with
+/// nalgebra's order of operations, bit for bit: its 8-accumulator dot
+/// product of `L[i+1.., i]` with the solved part, then `(b_i - dot) / L_ii`.
+pub fn solve_lower_transposed_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
+    let n = l.nrows();
+    assert!(
+        l.is_square() && b.nrows() == n,
+        "solve_lower_transposed_in_place: shapes"
+    );
+    let ls = l.as_slice();
+    let bs = b.as_mut_slice();
+    for i in (0..n).rev() {
+        let diag = ls[i * n + i];
+        let below = &ls[i * n + i + 1..(i + 1) * n];
+        for col in bs.chunks_exact_mut(n) {
+            let dot = dot8(below, &col[i + 1..]);
+            col[i] = (col[i] - dot) / diag;
+        }
+    }
+}
+
+/// `Sigma^-1 B` for `Sigma = L L^T`, in place.
+pub fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
+    solve_lower_in_place(l, b);
+    solve_lower_transposed_in_place(l, b);
+}
+
+/// nalgebra's unrolled dot product (eight partial sums, combined as
+/// `(a0 + a4) + (a1 + a5) + ...`, then the tail), reproduced exactly.
+fn dot8(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let chunks = a.len() / 8;
+    for (ca, cb) in a.chunks_exact(8).zip(b.chunks_exact(8)) {
+        for k in 0..8 {
+            acc[k] += ca[k] * cb[k];
+        }
+    }
+    let mut res = 0.0;
+    res += acc[0] + acc[4];
+    res += acc[1] + acc[5];
+    res += acc[2] + acc[6];
+    res += acc[3] + acc[7];
+    for k in chunks * 8..a.len() {
+        res += a[k] * b[k];
+    }
+    res
+}
+
 /// Column `j` mutably and column `p < j` shared, of a column-major matrix.
 fn columns_pair(l: &mut DMatrix<f64>, j: usize, p: usize) -> (&mut [f64], &[f64]) {
     let n = l.nrows();
@@ -145,6 +224,42 @@ mod tests {
                 (0..n).all(|j| (0..j).all(|i| l[(i, j)] == 0.0)),
                 "n = {n}: upper triangle not zero"
             );
+        }
+    }
+
+    /// Bit for bit nalgebra's triangular solves, for sizes around the dot
+    /// product's unrolling (8) and several right-hand sides at once.
+    #[test]
+    fn triangular_solves_are_nalgebras_bit_for_bit() {
+        for (n, seed) in [
+            (1, 21),
+            (7, 22),
+            (8, 23),
+            (9, 24),
+            (17, 25),
+            (130, 26),
+            (301, 27),
+        ] {
+            let a = spd(n, seed);
+            let l = cholesky_lower(&a).unwrap();
+            let mut rhs = spd(n, seed + 100).columns(0, n.min(3)).into_owned();
+            rhs[(0, 0)] = -0.0;
+            let mut fwd = rhs.clone();
+            solve_lower_in_place(&l, &mut fwd);
+            let mut want = rhs.clone();
+            assert!(l.solve_lower_triangular_mut(&mut want));
+            let bits = |m: &DMatrix<f64>| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&fwd), bits(&want), "n = {n}: forward solve");
+            let mut full = rhs.clone();
+            cholesky_solve_in_place(&l, &mut full);
+            let chol = nalgebra::Cholesky::pack_dirty(l.clone());
+            assert_eq!(
+                bits(&full),
+                bits(&chol.solve(&rhs)),
+                "n = {n}: Cholesky solve"
+            );
+            let res = (&a * &full - &rhs).abs().max();
+            assert!(res < 1e-8 * a.abs().max(), "n = {n}: residual {res:e}");
         }
     }
 

@@ -27,7 +27,9 @@ mod sylvester;
 pub mod testsys;
 mod vanloan;
 
-pub use cholesky::cholesky_lower;
+pub use cholesky::{
+    cholesky_lower, cholesky_solve_in_place, solve_lower_in_place, solve_lower_transposed_in_place,
+};
 pub use dense::dot;
 pub use expm::expm;
 pub use lagged::{lagged_covariance, lagged_covariances};
