@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand};
 
 use cosim::error::{exit, Error, Result};
 use cosim::run::{self, Options};
-use cosim::scenario::{self, Format};
+use cosim::scenario::{self, Format, McapEncoding};
 use cosim::{ssp, ui};
 
 const EXIT_CODES: &str =
@@ -43,6 +43,9 @@ enum Command {
         /// Override every case's output format.
         #[arg(long)]
         format: Option<Format>,
+        /// Override every case's MCAP message encoding (`cdr`: binary, the default; `json`).
+        #[arg(long, value_name = "ENCODING")]
+        mcap_encoding: Option<McapEncoding>,
         /// Run only cases i (0-based, file order) with i mod N = K-1; K is 1..N.
         #[arg(long, value_name = "K/N", value_parser = run::parse_shard)]
         shard: Option<(usize, usize)>,
@@ -111,6 +114,7 @@ fn main_result(cli: Cli) -> Result<()> {
             only,
             duration,
             format,
+            mcap_encoding,
             shard,
             jobs,
             verbose,
@@ -127,6 +131,7 @@ fn main_result(cli: Cli) -> Result<()> {
                     only,
                     duration_s: duration,
                     format,
+                    mcap_encoding,
                     shard,
                     jobs,
                     verbose,

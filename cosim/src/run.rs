@@ -13,7 +13,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::error::{Error, Kind, Result};
 use crate::fmu::Fmu;
 use crate::resolve::{self, Binding, Role};
-use crate::scenario::{self, Case, Format};
+use crate::scenario::{self, Case, Format, McapEncoding};
 use crate::{case, ui};
 
 #[derive(Debug, Clone, Default)]
@@ -22,6 +22,7 @@ pub struct Options {
     pub only: Vec<String>,
     pub duration_s: Option<f64>,
     pub format: Option<Format>,
+    pub mcap_encoding: Option<McapEncoding>,
     /// (k, n), 1 <= k <= n: run cases i (0-based) with i % n == k - 1.
     pub shard: Option<(usize, usize)>,
     pub jobs: usize,
@@ -51,6 +52,9 @@ pub fn select(file: &Path, opts: &Options) -> Result<Vec<Case>> {
         }
         if let Some(f) = opts.format {
             c.format = f;
+        }
+        if let Some(e) = opts.mcap_encoding {
+            c.mcap_encoding = e;
         }
         scenario::check(c).map_err(|e| {
             e.context(format!(

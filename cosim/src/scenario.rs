@@ -31,6 +31,16 @@ impl Format {
     }
 }
 
+/// How MCAP messages are encoded: ROS 2 CDR with a `ros2msg` schema
+/// (little-endian f64 per field; Foxglove decodes it) or JSON with a JSON
+/// Schema (readable as text, about 13 bytes per value).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum McapEncoding {
+    Cdr,
+    Json,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Compression {
@@ -60,6 +70,7 @@ pub struct Entry {
     /// Record every n-th communication point (t = 0 always).
     pub decimation: Option<u64>,
     pub mcap_compression: Option<Compression>,
+    pub mcap_encoding: Option<McapEncoding>,
     /// Stop when an exchanged or recorded value exceeds this magnitude.
     pub abort_above: Option<f64>,
     /// Explicit couplings `"plant.a -> controller.b"`; default: by equal names.
@@ -96,6 +107,7 @@ pub struct Case {
     pub format: Format,
     pub decimation: u64,
     pub mcap_compression: Compression,
+    pub mcap_encoding: McapEncoding,
     pub abort_above: f64,
     pub connections: Option<Vec<String>>,
     pub plant: BTreeMap<String, toml::Value>,
@@ -229,6 +241,10 @@ fn merge(d: &Entry, e: &Entry, base: &Path) -> Result<Case> {
             .mcap_compression
             .or(d.mcap_compression)
             .unwrap_or(Compression::Zstd),
+        mcap_encoding: e
+            .mcap_encoding
+            .or(d.mcap_encoding)
+            .unwrap_or(McapEncoding::Cdr),
         abort_above: e.abort_above.or(d.abort_above).unwrap_or(1e3),
         connections: e.connections.clone().or(d.connections.clone()),
         plant,

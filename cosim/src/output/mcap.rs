@@ -1,7 +1,13 @@
-//! MCAP with one JSON channel per FMU (`/plant`, `/controller`), each with
-//! a JSON Schema so Foxglove can plot the fields, plus a `cosim` metadata
-//! record (scenario, seed, GUIDs, true fault). Chunks are written as they
-//! fill, so memory stays constant however long the run.
+//! MCAP with one channel per FMU (`/plant`, `/controller`), each with a
+//! schema Foxglove decodes so it can plot the fields, plus a `cosim`
+//! metadata record (scenario, seed, GUIDs, true fault). Chunks are written
+//! as they fill, so memory stays constant however long the run.
+//!
+//! Messages are ROS 2 CDR by default (`mcap_encoding = "cdr"`): the 4-byte
+//! encapsulation header of little-endian CDR, then `time` and every field
+//! as a little-endian f64 (all 8-aligned, so no padding), described by a
+//! `ros2msg` schema (`float64 d1_y  # ... [m]`). `"json"` writes one flat
+//! JSON object per message with a JSON Schema, as before.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -13,7 +19,7 @@ use mcap::records::{MessageHeader, Metadata};
 use super::csv::number;
 use crate::error::{output_io, Result};
 use crate::resolve::{Column, Role};
-use crate::scenario::Compression;
+use crate::scenario::{Compression, McapEncoding};
 
 struct Channel {
     id: u16,
@@ -26,7 +32,37 @@ pub struct Mcap {
     w: mcap::Writer<BufWriter<File>>,
     channels: Vec<Channel>,
     sequence: u32,
+    encoding: McapEncoding,
     buf: String,
+    bytes: Vec<u8>,
+}
+
+/// Little-endian CDR (ROS 2): the encapsulation header of every message.
+pub const CDR_LE: [u8; 4] = [0x00, 0x01, 0x00, 0x00];
+
+fn description(c: &Column) -> String {
+    let unit = c
+        .var
+        .unit
+        .as_deref()
+        .map(|u| format!(" [{u}]"))
+        .unwrap_or_default();
+    format!(
+        "{}{unit}",
+        c.var.description.as_deref().unwrap_or(&c.var.name)
+    )
+}
+
+/// The `ros2msg` schema: one `float64` per field, `time` first, each with
+/// its description and unit as a comment.
+fn ros2msg(cols: &[&Column]) -> String {
+    let mut s = String::from("# cosim record of one FMU, one message per recorded time\n");
+    s.push_str("float64 time  # simulation time [s]\n");
+    for c in cols {
+        let desc = description(c).replace('\n', " ");
+        s.push_str(&format!("float64 {}  # {desc}\n", c.var.name));
+    }
+    s
 }
 
 fn schema(title: &str, cols: &[&Column]) -> String {
@@ -36,19 +72,9 @@ fn schema(title: &str, cols: &[&Column]) -> String {
         serde_json::json!({"type": "number", "description": "simulation time [s]"}),
     );
     for c in cols {
-        let unit = c
-            .var
-            .unit
-            .as_deref()
-            .map(|u| format!(" [{u}]"))
-            .unwrap_or_default();
-        let desc = format!(
-            "{}{unit}",
-            c.var.description.as_deref().unwrap_or(&c.var.name)
-        );
         props.insert(
             c.var.name.clone(),
-            serde_json::json!({"type": "number", "description": desc}),
+            serde_json::json!({"type": "number", "description": description(c)}),
         );
     }
     let required: Vec<&String> = props.keys().collect();
@@ -63,6 +89,7 @@ impl Mcap {
         columns: &[Column],
         models: [&str; 2],
         compression: Compression,
+        encoding: McapEncoding,
         metadata: BTreeMap<String, String>,
     ) -> Result<Mcap> {
         let io = |e: mcap::McapError| output_io(path, e);
@@ -86,21 +113,31 @@ impl Mcap {
                 continue;
             }
             let model = models[role.index()];
-            let sid = w
-                .add_schema(
+            let sid = match encoding {
+                McapEncoding::Json => w.add_schema(
                     &format!("cosim.{model}"),
                     "jsonschema",
                     schema(&format!("{} ({model})", role.name()), &cols).as_bytes(),
-                )
-                .map_err(io)?;
+                ),
+                McapEncoding::Cdr => w.add_schema(
+                    &format!("cosim/msg/{model}"),
+                    "ros2msg",
+                    ros2msg(&cols).as_bytes(),
+                ),
+            }
+            .map_err(io)?;
             // Which CSV column each field is (bare names are ambiguous across channels).
             let headers: Vec<&str> = cols.iter().map(|c| c.header.as_str()).collect();
             let meta = BTreeMap::from([(
                 "csv_columns".to_string(),
                 serde_json::json!(headers).to_string(),
             )]);
+            let message_encoding = match encoding {
+                McapEncoding::Json => "json",
+                McapEncoding::Cdr => "cdr",
+            };
             let id = w
-                .add_channel(sid, &format!("/{}", role.name()), "json", &meta)
+                .add_channel(sid, &format!("/{}", role.name()), message_encoding, &meta)
                 .map_err(io)?;
             let fields = columns
                 .iter()
@@ -120,7 +157,9 @@ impl Mcap {
             w,
             channels,
             sequence: 0,
+            encoding,
             buf: String::with_capacity(1024),
+            bytes: Vec::with_capacity(1024),
         })
     }
 
@@ -128,16 +167,30 @@ impl Mcap {
         // Nanoseconds; exact for the usual steps (1e-4 s = 100000 ns).
         let ns = (t * 1e9).round() as u64;
         for ch in &self.channels {
-            self.buf.clear();
-            self.buf.push_str("{\"time\":");
-            number(&mut self.buf, t);
-            for (pos, name) in &ch.fields {
-                self.buf.push(',');
-                self.buf.push_str(name);
-                self.buf.push(':');
-                number(&mut self.buf, values[*pos]);
-            }
-            self.buf.push('}');
+            let data: &[u8] = match self.encoding {
+                McapEncoding::Json => {
+                    self.buf.clear();
+                    self.buf.push_str("{\"time\":");
+                    number(&mut self.buf, t);
+                    for (pos, name) in &ch.fields {
+                        self.buf.push(',');
+                        self.buf.push_str(name);
+                        self.buf.push(':');
+                        number(&mut self.buf, values[*pos]);
+                    }
+                    self.buf.push('}');
+                    self.buf.as_bytes()
+                }
+                McapEncoding::Cdr => {
+                    self.bytes.clear();
+                    self.bytes.extend_from_slice(&CDR_LE);
+                    self.bytes.extend_from_slice(&t.to_le_bytes());
+                    for (pos, _) in &ch.fields {
+                        self.bytes.extend_from_slice(&values[*pos].to_le_bytes());
+                    }
+                    &self.bytes
+                }
+            };
             let header = MessageHeader {
                 channel_id: ch.id,
                 sequence: self.sequence,
@@ -145,7 +198,7 @@ impl Mcap {
                 publish_time: ns,
             };
             self.w
-                .write_to_known_channel(&header, self.buf.as_bytes())
+                .write_to_known_channel(&header, data)
                 .map_err(|e| output_io(&self.path, e))?;
         }
         self.sequence = self.sequence.wrapping_add(1);

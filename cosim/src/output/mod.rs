@@ -42,6 +42,7 @@ impl Recorder {
                     columns,
                     models,
                     case.mcap_compression,
+                    case.mcap_encoding,
                     metadata,
                 )
             })

@@ -1,7 +1,8 @@
-//! Streaming MCAP reader for cosim's records: one JSON channel per FMU
-//! (`/plant`, `/controller`), every message a flat object
-//! `{"time": t, "<variable>": value, ...}`, one message per channel and
-//! recorded time. Yields the same rows as the CSV of the same run: the
+//! Streaming MCAP reader for cosim's records: one channel per FMU
+//! (`/plant`, `/controller`), one message per channel and recorded time,
+//! either ROS 2 CDR (`time` and every field a little-endian f64, named by
+//! the channel's `ros2msg` schema: [`super::cdr`]) or a flat JSON object
+//! `{"time": t, "<variable>": value, ...}`. Yields the same rows as the CSV of the same run: the
 //! column names are the channel's `csv_columns` metadata (cosim writes the
 //! CSV header of each field there), else `<topic>.<field>` (`plant.d1_y`,
 //! which the column map's prefix rule resolves), plus `time`.
@@ -22,6 +23,7 @@ use std::sync::Arc;
 use mcap::sans_io::{LinearReaderOptions, MessageReadEvent, MessageReader};
 use mcap::{Channel, McapError, Message};
 
+use super::cdr;
 use super::columns::ColumnMap;
 use super::csv::TimeChecker;
 use super::flat_json::{self, Value};
@@ -144,6 +146,8 @@ struct Chan {
     column: Vec<usize>,
     /// Message number that last set each field (duplicate and missing fields).
     stamp: Vec<u64>,
+    /// A CDR channel: every field of its schema, `time` included, in order.
+    cdr: Option<Vec<String>>,
 }
 
 /// Turns messages into rows: one message per channel and time.
@@ -205,7 +209,7 @@ impl<'p> Rows<'p> {
     ) -> Result<()> {
         if self.resolved.is_none() {
             check_encoding(&m.channel).map_err(|w| self.err(&m, no, None, w))?;
-            let t = message_time(&m.data).map_err(|w| self.err(&m, no, None, w))?;
+            let t = message_time(&m).map_err(|w| self.err(&m, no, None, w))?;
             let repeats = self.by_id.contains_key(&m.channel.id);
             let later = self
                 .first
@@ -228,7 +232,8 @@ impl<'p> Rows<'p> {
         for (m, no, t) in &first {
             let mut fields = Vec::new();
             let mut lookup = HashMap::new();
-            flat_json::scan(&m.data, |k, _| {
+            let cdr = cdr_fields(&m.channel).map_err(|w| self.err(m, *no, Some(*t), w))?;
+            scan(m, cdr.as_deref(), |k, _| {
                 if k != "time" {
                     if lookup.insert(k.to_string(), fields.len()).is_some() {
                         return Err(format!("field `{k}` twice"));
@@ -247,6 +252,7 @@ impl<'p> Rows<'p> {
                 fields,
                 lookup,
                 column,
+                cdr,
             });
         }
         let (ti, idx) = map.resolve(self.path, &headers, signals)?;
@@ -319,7 +325,7 @@ impl<'p> Rows<'p> {
         let (cells, needed) = (&mut self.cells, &self.needed);
         let mut time = None;
         let mut next = 0;
-        let scanned = flat_json::scan(&m.data, |k, v| {
+        let scanned = scan(m, ch.cdr.as_deref(), |k, v| {
             if k == "time" {
                 if time.is_some() {
                     return Err("field `time` twice".to_string());
@@ -403,7 +409,52 @@ impl<'p> Rows<'p> {
     }
 }
 
-fn finite(key: &str, v: Value<'_>) -> std::result::Result<f64, String> {
+/// A field's value: JSON text, or a CDR f64.
+#[derive(Debug, Clone, Copy)]
+enum Field<'a> {
+    Json(Value<'a>),
+    Binary(f64),
+}
+
+/// The fields of a message, by its channel's encoding (`cdr`: the schema's fields).
+fn scan<'a>(
+    m: &'a Message<'_>,
+    cdr: Option<&[String]>,
+    mut field: impl FnMut(&str, Field<'a>) -> std::result::Result<(), String>,
+) -> std::result::Result<(), String> {
+    match cdr {
+        Some(fields) => cdr::scan(fields, &m.data, |k, x| field(k, Field::Binary(x))),
+        None => flat_json::scan(&m.data, |k, v| field(k, Field::Json(v))),
+    }
+}
+
+/// The schema's fields of a CDR channel; `None` for JSON.
+fn cdr_fields(ch: &Channel<'_>) -> std::result::Result<Option<Vec<String>>, String> {
+    if ch.message_encoding != "cdr" {
+        return Ok(None);
+    }
+    let Some(schema) = ch.schema.as_ref() else {
+        return Err(
+            "a CDR channel without a schema (its fields are named by a `ros2msg` schema)".into(),
+        );
+    };
+    let text = std::str::from_utf8(&schema.data)
+        .map_err(|_| format!("schema `{}` is not UTF-8 text", schema.name))?;
+    cdr::schema_fields(text)
+        .map(Some)
+        .map_err(|e| format!("schema `{}`: {e}", schema.name))
+}
+
+fn finite(key: &str, v: Field<'_>) -> std::result::Result<f64, String> {
+    let v = match v {
+        Field::Binary(x) if x.is_finite() => return Ok(x),
+        Field::Binary(x) => {
+            return Err(format!(
+                "field `{key}`: value {x} is not finite (NaN/Inf rows cannot be correlated)"
+            ))
+        }
+        Field::Json(v) => v,
+    };
     match v {
         Value::Number(text) => {
             let x = flat_json::number(text);
@@ -420,9 +471,10 @@ fn finite(key: &str, v: Value<'_>) -> std::result::Result<f64, String> {
 }
 
 /// The `time` field of a message (the first row is grouped by it).
-fn message_time(data: &[u8]) -> std::result::Result<f64, String> {
+fn message_time(m: &Message<'_>) -> std::result::Result<f64, String> {
     let mut time = None;
-    flat_json::scan(data, |k, v| {
+    let cdr = cdr_fields(&m.channel)?;
+    scan(m, cdr.as_deref(), |k, v| {
         if k == "time" {
             time = Some(finite(k, v)?);
         }
@@ -433,14 +485,15 @@ fn message_time(data: &[u8]) -> std::result::Result<f64, String> {
     })
 }
 
-/// JSON messages, with a JSON Schema or none.
+/// JSON messages with a JSON Schema or none, or CDR messages with a
+/// `ros2msg` schema.
 fn check_encoding(ch: &Channel<'_>) -> std::result::Result<(), String> {
-    if ch.message_encoding != "json" {
-        return Err(format!("message encoding `{}` is not supported (diagnose reads JSON channels, as cosim writes them)", ch.message_encoding));
-    }
-    match &ch.schema {
-        Some(s) if s.encoding != "jsonschema" => Err(format!("schema `{}` has encoding `{}`; diagnose reads JSON channels (schema encoding `jsonschema`, or no schema)", s.name, s.encoding)),
-        _ => Ok(()),
+    match (ch.message_encoding.as_str(), &ch.schema) {
+        ("json", Some(s)) if s.encoding != "jsonschema" => Err(format!("schema `{}` has encoding `{}`; diagnose reads JSON channels with schema encoding `jsonschema` (or no schema)", s.name, s.encoding)),
+        ("json", _) => Ok(()),
+        ("cdr", Some(s)) if s.encoding != "ros2msg" => Err(format!("schema `{}` has encoding `{}`; diagnose reads CDR channels with a `ros2msg` schema of float64 fields", s.name, s.encoding)),
+        ("cdr", _) => Ok(()),
+        (other, _) => Err(format!("message encoding `{other}` is not supported (diagnose reads CDR and JSON channels, as cosim writes them)")),
     }
 }
 

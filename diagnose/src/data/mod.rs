@@ -4,6 +4,7 @@
 //! Records are streamed: a reader hands one [`Row`] at a time to a sink, so
 //! memory does not grow with the record length.
 
+pub mod cdr;
 pub mod columns;
 pub mod csv;
 mod flat_json;

@@ -88,40 +88,43 @@ fn cosim_run_in_both_formats_correlates_identically() {
         eprintln!("skipped: no cosim binary or FMUs in {} (cargo xtask fmu; cargo build --release -p cosim)", target.display());
         return;
     };
-    let dir = tmp("cosim-both");
-    std::fs::create_dir_all(&dir).unwrap();
-    let scenario = dir.join("s.toml");
-    std::fs::write(
-        &scenario,
-        format!(
-            "name = \"both\"\nfmi_version = 2\nplant_fmu = {:?}\ncontroller_fmu = {:?}\nstep_s = 1e-4\nduration_s = 0.4\nseed = 3\nformat = \"both\"\ndecimation = 2\nrecord = [\"d1_y\", \"d2_y\", \"controller.x_y1_1\"]\n",
-            plant.display().to_string(),
-            ctrl.display().to_string()
-        ),
-    )
-    .unwrap();
-    let out = dir.join("out");
-    let r = Command::new(&cosim)
-        .arg("run")
-        .arg(&scenario)
-        .arg("--out")
-        .arg(&out)
-        .output()
+    // Binary (ROS 2 CDR, the default) and JSON messages.
+    for encoding in ["cdr", "json"] {
+        let dir = tmp(&format!("cosim-both-{encoding}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        let scenario = dir.join("s.toml");
+        std::fs::write(
+            &scenario,
+            format!(
+                "name = \"both\"\nfmi_version = 2\nplant_fmu = {:?}\ncontroller_fmu = {:?}\nstep_s = 1e-4\nduration_s = 0.4\nseed = 3\nformat = \"both\"\nmcap_encoding = \"{encoding}\"\ndecimation = 2\nrecord = [\"d1_y\", \"d2_y\", \"controller.x_y1_1\"]\n",
+                plant.display().to_string(),
+                ctrl.display().to_string()
+            ),
+        )
         .unwrap();
-    assert!(
-        r.status.success(),
-        "cosim run: {}",
-        String::from_utf8_lossy(&r.stderr)
-    );
-    let (a, b) = (
-        correlate(out.join("both.csv").to_str().unwrap()),
-        correlate(out.join("both.mcap").to_str().unwrap()),
-    );
-    assert!(a.contains("\"n\": 2001"), "{a}");
-    assert_eq!(
-        a, b,
-        "cosim's CSV and MCAP of one run must correlate bit for bit"
-    );
+        let out = dir.join("out");
+        let r = Command::new(&cosim)
+            .arg("run")
+            .arg(&scenario)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            r.status.success(),
+            "cosim run: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let (a, b) = (
+            correlate(out.join("both.csv").to_str().unwrap()),
+            correlate(out.join("both.mcap").to_str().unwrap()),
+        );
+        assert!(a.contains("\"n\": 2001"), "{a}");
+        assert_eq!(
+            a, b,
+            "{encoding}: cosim's CSV and MCAP of one run must correlate bit for bit"
+        );
+    }
 }
 
 fn refused(path: &str, needles: &[&str]) {
@@ -220,7 +223,20 @@ fn bad_mcap_is_refused_with_file_and_problem() {
     chans[0].message_encoding = "cdr".into();
     refused(
         &save("cdr.mcap", &write(&chans, &messages, Options::default())),
-        &["channel `/plant`", "message encoding `cdr`"],
+        &[
+            "channel `/plant`",
+            "encoding `jsonschema`",
+            "CDR channels with a `ros2msg` schema",
+        ],
+    );
+    let mut chans = tw.chans.clone();
+    chans[0].message_encoding = "ros1".into();
+    refused(
+        &save("ros1.mcap", &write(&chans, &messages, Options::default())),
+        &[
+            "channel `/plant`",
+            "message encoding `ros1` is not supported",
+        ],
     );
     // Messages: not JSON, a field missing, NaN / null / overflow, no time.
     refused(
