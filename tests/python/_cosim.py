@@ -65,21 +65,37 @@ def read_csv(path):
 
 
 def read_mcap(path):
-    """{topic: (times, log_times, {field: array})}, schemas {topic: dict},
-    metadata {name: dict}, columns {csv header: (topic, field)}."""
+    """{topic: (times, log_times, {field: array})}, schemas {topic: dict for
+    JSON Schema, or the ros2msg text}, metadata {name: dict}, columns
+    {csv header: (topic, field)}. CDR messages are decoded by Foxglove's own
+    ROS 2 decoder (mcap-ros2-support), from the channel's ros2msg schema."""
     from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
     topics, schemas, metadata, columns = {}, {}, {}, {}
     with open(path, "rb") as f:
         reader = make_reader(f)
+        factory, decoders = DecoderFactory(), {}
         rows = {}
         for schema, channel, message in reader.iter_messages():
-            assert channel.message_encoding == "json" and schema.encoding == "jsonschema"
+            if channel.message_encoding == "json":
+                assert schema.encoding == "jsonschema"
+                values = json.loads(message.data)
+                fields = [k for k in values if k != "time"]
+            else:
+                assert channel.message_encoding == "cdr" and schema.encoding == "ros2msg"
+                if schema.id not in decoders:
+                    decoders[schema.id] = factory.decoder_for(channel.message_encoding, schema)
+                decoded = decoders[schema.id](message.data)
+                text = schema.data.decode()
+                names = [line.split("#")[0].split()[1] for line in text.splitlines()
+                         if line.split("#")[0].strip()]
+                values = {k: getattr(decoded, k) for k in names}
+                fields = [k for k in names if k != "time"]
             if channel.topic not in schemas:
-                schemas[channel.topic] = json.loads(schema.data)
-                fields = [k for k in json.loads(message.data) if k != "time"]
+                schemas[channel.topic] = json.loads(schema.data) if schema.encoding == "jsonschema" else schema.data.decode()
                 for header, field in zip(json.loads(channel.metadata["csv_columns"]), fields):
                     columns[header] = (channel.topic, field)
-            rows.setdefault(channel.topic, []).append((message.log_time, json.loads(message.data)))
+            rows.setdefault(channel.topic, []).append((message.log_time, values))
         for m in reader.iter_metadata():
             metadata[m.name] = dict(m.metadata)
     for topic, msgs in rows.items():

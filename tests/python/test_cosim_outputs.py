@@ -1,5 +1,6 @@
-"""cosim's result files: CSV (fmpy's convention) and MCAP (JSON Schema
-channels, metadata record) hold the same values, and the sidecar tells the
+"""cosim's result files: CSV (fmpy's convention) and MCAP (binary ROS 2
+CDR channels decoded by Foxglove's decoder, or JSON Schema channels;
+metadata record) hold the same values, and the sidecar tells the
 truth about the run (parameters, GUIDs, seed, fault, completeness).
 
 Needs the FMUs (`cargo xtask fmu`); builds `cosim` (release) if needed."""
@@ -16,11 +17,12 @@ import _cosim
 RECORD = ["d*_y", "d*_z", "d2_vy", "bearing_*", "current_*", "controller.x_y1_*", "plant.current_y1"]
 
 
-@pytest.fixture(scope="module")
-def result(tmp_path_factory):
-    d = tmp_path_factory.mktemp("outputs")
+@pytest.fixture(scope="module", params=["cdr", "json"])
+def result(tmp_path_factory, request):
+    d = tmp_path_factory.mktemp(f"outputs-{request.param}")
     f = _cosim.scenario(d / "agree.toml", name="agree", duration_s=0.05, seed=11, decimation=2,
-                        format="both", record=RECORD, plant={"sensor_noise_m2_s": 1e-14})
+                        format="both", record=RECORD, plant={"sensor_noise_m2_s": 1e-14},
+                        mcap_encoding=request.param)
     _cosim.run("run", f, "--out", d / "out")
     return d / "out"
 
@@ -54,10 +56,17 @@ def test_mcap_schemas_and_metadata(result):
     topics, schemas, metadata, _ = _cosim.read_mcap(result / "agree.mcap")
     assert set(topics) == {"/plant", "/controller"}
     for topic, schema in schemas.items():
+        if isinstance(schema, str):  # ros2msg: float64 fields, units in the comments
+            lines = [line for line in schema.splitlines() if line.split("#")[0].strip()]
+            assert all(line.split()[0] == "float64" for line in lines)
+            assert [line.split()[1] for line in lines] == ["time", *topics[topic][2]]
+            continue
         assert schema["type"] == "object"
         assert set(schema["properties"]) == {"time", *topics[topic][2]}
         assert all(p["type"] == "number" for p in schema["properties"].values())
-    assert "[m]" in schemas["/plant"]["properties"]["d1_y"]["description"]
+    d1 = schemas["/plant"]
+    assert "[m]" in (next(line for line in d1.splitlines() if " d1_y " in line) if isinstance(d1, str)
+                     else d1["properties"]["d1_y"]["description"])
     meta = metadata["cosim"]
     assert meta["name"] == "agree" and meta["seed"] == "11"
     assert json.loads(meta["scenario"])["seed"] == 11

@@ -46,13 +46,48 @@ pub fn schema_fields(text: &str) -> Result<Vec<String>, String> {
     Ok(fields)
 }
 
+/// The f64 fields of a message of `n` fields, header and length checked.
+pub fn values(n: usize, data: &[u8]) -> Result<Values<'_>, String> {
+    check(n, data)?;
+    Ok(Values(&data[4..]))
+}
+
+/// A checked message's fields.
+#[derive(Debug, Clone, Copy)]
+pub struct Values<'a>(&'a [u8]);
+
+impl<'a> Values<'a> {
+    /// Field `i` of the schema (`i` below the `n` checked).
+    pub fn get(self, i: usize) -> f64 {
+        f64::from_le_bytes(self.0[8 * i..8 * i + 8].try_into().expect("8 bytes"))
+    }
+
+    /// `(schema index, value)` in schema order.
+    pub fn enumerate_fields(self) -> impl Iterator<Item = (usize, f64)> + 'a {
+        self.0
+            .chunks_exact(8)
+            .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")))
+            .enumerate()
+    }
+}
+
+
 /// Calls `field(name, value)` for each field of `data` in schema order.
 pub fn scan(
     fields: &[String],
     data: &[u8],
     mut field: impl FnMut(&str, f64) -> Result<(), String>,
 ) -> Result<(), String> {
-    let need = 4 + 8 * fields.len();
+    check(fields.len(), data)?;
+    for (name, b) in fields.iter().zip(data[4..].chunks_exact(8)) {
+        field(name, f64::from_le_bytes(b.try_into().expect("8 bytes")))?;
+    }
+    Ok(())
+}
+
+/// The header is little-endian CDR and the length is `4 + 8 n`.
+fn check(n: usize, data: &[u8]) -> Result<(), String> {
+    let need = 4 + 8 * n;
     if data.len() < 4 {
         return Err(format!(
             "a CDR message of {} bytes: shorter than its 4-byte header",
@@ -72,13 +107,9 @@ pub fn scan(
     }
     if data.len() != need {
         return Err(format!(
-            "a CDR message of {} bytes where the schema's {} float64 fields take {need}",
-            data.len(),
-            fields.len()
+            "a CDR message of {} bytes where the schema's {n} float64 fields take {need}",
+            data.len()
         ));
-    }
-    for (name, b) in fields.iter().zip(data[4..].chunks_exact(8)) {
-        field(name, f64::from_le_bytes(b.try_into().expect("8 bytes")))?;
     }
     Ok(())
 }
@@ -106,7 +137,7 @@ mod tests {
             [("time".to_string(), 0.25), ("d1_y".to_string(), -1e-7)]
         );
         for (bytes, needle) in [
-            (&msg[..msg.len() - 1], "17 bytes where"),
+            (&msg[..msg.len() - 1], "19 bytes where the schema's 2 float64 fields take 20"),
             (&msg[..3], "shorter than its 4-byte header"),
         ] {
             let e = scan(&f, bytes, |_, _| Ok(())).unwrap_err();

@@ -22,8 +22,6 @@ const SAMPLE: usize = 4096;
 #[derive(Debug, Clone)]
 struct Track {
     sample: Vec<f64>,
-    stride: u64,
-    seen: u64,
     min: (f64, u64, f64),
     max: (f64, u64, f64),
 }
@@ -32,19 +30,22 @@ struct Track {
 #[derive(Debug, Clone)]
 pub struct RangeGuard {
     tracks: Vec<Track>,
+    /// Rows seen, and every how many rows a sample is kept.
+    seen: u64,
+    stride: u64,
 }
 
 impl RangeGuard {
     pub fn new(signals: usize) -> RangeGuard {
         let t = Track {
             sample: Vec::with_capacity(SAMPLE),
-            stride: 1,
-            seen: 0,
             min: (f64::INFINITY, 0, 0.0),
             max: (f64::NEG_INFINITY, 0, 0.0),
         };
         RangeGuard {
             tracks: vec![t; signals],
+            seen: 0,
+            stride: 1,
         }
     }
 
@@ -56,19 +57,23 @@ impl RangeGuard {
             if v > tr.max.0 {
                 tr.max = (v, row.at, row.t);
             }
-            if tr.seen.is_multiple_of(tr.stride) {
-                if tr.sample.len() == SAMPLE {
-                    // Keep every other one and take half as many from now on.
+        }
+        if self.seen.is_multiple_of(self.stride) {
+            if self.tracks.first().is_some_and(|t| t.sample.len() == SAMPLE) {
+                // Keep every other one and take half as many from now on.
+                for tr in &mut self.tracks {
                     let kept: Vec<f64> = tr.sample.iter().step_by(2).copied().collect();
                     tr.sample = kept;
-                    tr.stride *= 2;
                 }
-                if tr.seen.is_multiple_of(tr.stride) {
+                self.stride *= 2;
+            }
+            if self.seen.is_multiple_of(self.stride) {
+                for (tr, &v) in self.tracks.iter_mut().zip(row.values) {
                     tr.sample.push(v);
                 }
             }
-            tr.seen += 1;
         }
+        self.seen += 1;
     }
 
     /// The first signal (in `signals` order) with a sample beyond the limit:
@@ -100,12 +105,14 @@ fn robust(sample: &[f64]) -> Option<(f64, f64)> {
         return None;
     }
     let median = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
         let n = v.len();
+        let (lo, mid, _) = v.select_nth_unstable_by(n / 2, f64::total_cmp);
+        let mid = *mid;
         if n % 2 == 1 {
-            v[n / 2]
+            mid
         } else {
-            0.5 * (v[n / 2 - 1] + v[n / 2])
+            let below = lo.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            0.5 * (below + mid)
         }
     };
     let mut s = sample.to_vec();

@@ -321,6 +321,9 @@ impl<'p> Rows<'p> {
 
     /// Parses one message into the cells of its channel; returns its time.
     fn fill(&mut self, c: usize, m: &Message<'_>, no: u64) -> Result<f64> {
+        if self.chans[c].cdr.is_some() {
+            return self.fill_cdr(c, m, no);
+        }
         let ch = &mut self.chans[c];
         let (cells, needed) = (&mut self.cells, &self.needed);
         let mut time = None;
@@ -368,6 +371,43 @@ impl<'p> Rows<'p> {
         let ch = &self.chans[c];
         if let Some(p) = ch.stamp.iter().position(|&s| s != no) {
             return Err(self.err(m, no, Some(t), format!("misses field `{}`", ch.fields[p])));
+        }
+        self.cells[0] = t;
+        Ok(t)
+    }
+
+    /// [`Self::fill`] for a CDR channel: the schema fixes every field's
+    /// place, so no name is looked at (and none can be missing or twice).
+    fn fill_cdr(&mut self, c: usize, m: &Message<'_>, no: u64) -> Result<f64> {
+        let ch = &self.chans[c];
+        let fields = ch.cdr.as_ref().expect("a CDR channel");
+        let ti = fields.iter().position(|f| f == "time");
+        let values = cdr::values(fields.len(), &m.data).map_err(|w| self.err(m, no, None, w))?;
+        let Some(ti) = ti else {
+            return Err(self.err(
+                m,
+                no,
+                None,
+                "its schema has no field `time` (the simulation time [s], in every message cosim writes)",
+            ));
+        };
+        let t = values.get(ti);
+        if !t.is_finite() {
+            return Err(self.err(m, no, None, format!("field `time`: value {t} is not finite")));
+        }
+        for (i, x) in values.enumerate_fields() {
+            if i == ti {
+                continue;
+            }
+            let pos = i - usize::from(i > ti);
+            let col = ch.column[pos];
+            if self.needed[col] {
+                if !x.is_finite() {
+                    let w = format!("field `{}`: value {x} is not finite (NaN/Inf rows cannot be correlated)", fields[i]);
+                    return Err(self.err(m, no, Some(t), w));
+                }
+                self.cells[col] = x;
+            }
         }
         self.cells[0] = t;
         Ok(t)
