@@ -71,7 +71,6 @@ impl<'a> Values<'a> {
     }
 }
 
-
 /// Calls `field(name, value)` for each field of `data` in schema order.
 pub fn scan(
     fields: &[String],
@@ -137,7 +136,10 @@ mod tests {
             [("time".to_string(), 0.25), ("d1_y".to_string(), -1e-7)]
         );
         for (bytes, needle) in [
-            (&msg[..msg.len() - 1], "19 bytes where the schema's 2 float64 fields take 20"),
+            (
+                &msg[..msg.len() - 1],
+                "19 bytes where the schema's 2 float64 fields take 20",
+            ),
             (&msg[..3], "shorter than its 4-byte header"),
         ] {
             let e = scan(&f, bytes, |_, _| Ok(())).unwrap_err();

@@ -59,7 +59,11 @@ impl RangeGuard {
             }
         }
         if self.seen.is_multiple_of(self.stride) {
-            if self.tracks.first().is_some_and(|t| t.sample.len() == SAMPLE) {
+            if self
+                .tracks
+                .first()
+                .is_some_and(|t| t.sample.len() == SAMPLE)
+            {
                 // Keep every other one and take half as many from now on.
                 for tr in &mut self.tracks {
                     let kept: Vec<f64> = tr.sample.iter().step_by(2).copied().collect();

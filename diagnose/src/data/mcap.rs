@@ -393,7 +393,12 @@ impl<'p> Rows<'p> {
         };
         let t = values.get(ti);
         if !t.is_finite() {
-            return Err(self.err(m, no, None, format!("field `time`: value {t} is not finite")));
+            return Err(self.err(
+                m,
+                no,
+                None,
+                format!("field `time`: value {t} is not finite"),
+            ));
         }
         for (i, x) in values.enumerate_fields() {
             if i == ti {
@@ -403,7 +408,10 @@ impl<'p> Rows<'p> {
             let col = ch.column[pos];
             if self.needed[col] {
                 if !x.is_finite() {
-                    let w = format!("field `{}`: value {x} is not finite (NaN/Inf rows cannot be correlated)", fields[i]);
+                    let w = format!(
+                        "field `{}`: value {x} is not finite (NaN/Inf rows cannot be correlated)",
+                        fields[i]
+                    );
                     return Err(self.err(m, no, Some(t), w));
                 }
                 self.cells[col] = x;

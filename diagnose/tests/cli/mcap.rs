@@ -238,6 +238,23 @@ fn bad_mcap_is_refused_with_file_and_problem() {
             "message encoding `ros1` is not supported",
         ],
     );
+    // One sample far outside its signal's range (a recorder's corrupt
+    // number): refused with its message, as the CSV with its line.
+    refused(
+        &edited("spike.mcap", |k, c, p| {
+            Some(if (k, c) == (30, 1) {
+                let (head, _) = p.rsplit_once(':').unwrap();
+                format!("{head}:5e3}}")
+            } else {
+                p
+            })
+        }),
+        &[
+            "message 62",
+            "signal `x_y1_1`",
+            "robust standard deviations",
+        ],
+    );
     // Messages: not JSON, a field missing, NaN / null / overflow, no time.
     refused(
         &edited("notjson.mcap", |k, c, p| {
