@@ -205,6 +205,60 @@ pub fn train_with_bank(
     opts: &TrainOptions,
     rotor: Option<(&rotor_core::RotorSpec, &crate::oracle::Measurement)>,
 ) -> Result<(Model, Option<crate::signature::Bank>)> {
+    let mut model = train_networks(spec, runs, paths, opts)?;
+    let bank = attach_baseline(&mut model, spec, runs, rotor)?;
+    Ok((model, bank))
+}
+
+/// [`train_with_bank`] with the model's rotor from `side`, which runs on its
+/// own thread while the networks train: the calibration, which takes as
+/// long as the networks and does not need them. Same model, bit for bit, as
+/// calling `side` first; its error comes first too.
+pub fn train_beside<S: Send>(
+    spec: &FeatureSpec,
+    runs: &[RunFeatures],
+    paths: &[String],
+    opts: &TrainOptions,
+    side: impl FnOnce() -> Result<S> + Send,
+    rotor_of: impl FnOnce(&S) -> Option<(&rotor_core::RotorSpec, &crate::oracle::Measurement)>,
+) -> Result<(Model, Option<crate::signature::Bank>, S)> {
+    let (side, model) = std::thread::scope(|scope| {
+        let h = scope.spawn(side);
+        let model = train_networks(spec, runs, paths, opts);
+        (h.join().expect("no panics in calibration"), model)
+    });
+    let side = side?;
+    let mut model = model?;
+    let bank = attach_baseline(&mut model, spec, runs, rotor_of(&side))?;
+    Ok((model, bank, side))
+}
+
+/// The oracle bank of `rotor` and the healthy baseline of `runs` under it, set in `model`.
+fn attach_baseline(
+    model: &mut Model,
+    spec: &FeatureSpec,
+    runs: &[RunFeatures],
+    rotor: Option<(&rotor_core::RotorSpec, &crate::oracle::Measurement)>,
+) -> Result<Option<crate::signature::Bank>> {
+    let bank = match rotor {
+        Some((rotor, measurement)) => {
+            Some(crate::signature::Bank::build(rotor, spec, measurement)?)
+        }
+        None => None,
+    };
+    model.signature = bank
+        .as_ref()
+        .map(|b| crate::signature::Baseline::from_runs(b, runs));
+    Ok(bank)
+}
+
+/// The networks and their cross-validated healthy MSDs (no baseline).
+fn train_networks(
+    spec: &FeatureSpec,
+    runs: &[RunFeatures],
+    paths: &[String],
+    opts: &TrainOptions,
+) -> Result<Model> {
     let r = runs.len();
     if r < MIN_RUNS {
         return Err(Error::Diagnosis(format!(
@@ -276,16 +330,7 @@ pub fn train_with_bank(
         .filter(|((f, _), _)| *f == k)
         .map(|(_, n)| n)
         .collect();
-    let bank = match rotor {
-        Some((rotor, measurement)) => {
-            Some(crate::signature::Bank::build(rotor, spec, measurement)?)
-        }
-        None => None,
-    };
-    let signature = bank
-        .as_ref()
-        .map(|b| crate::signature::Baseline::from_runs(b, runs));
-    let model = Model {
+    Ok(Model {
         format: crate::model::FORMAT.into(),
         version: crate::model::VERSION,
         created_by: format!("diagnose {}", env!("CARGO_PKG_VERSION")),
@@ -322,8 +367,7 @@ pub fn train_with_bank(
                 .collect(),
             samples_per_run: runs.iter().map(|x| x.n).collect(),
         },
-        signature,
+        signature: None,
         calibration: None,
-    };
-    Ok((model, bank))
+    })
 }

@@ -18,7 +18,7 @@ use crate::runargs::{
     extract_all, path_string, BaselineArgs, ColumnArgs, FeatureArgs, LocateArgs, TrainingArgs,
 };
 use crate::table::{f, Table};
-use crate::training::{parallel, train_with_bank, TrainOptions, MIN_RUNS};
+use crate::training::{parallel, train_beside, TrainOptions, MIN_RUNS};
 
 use super::detect::{check_false_alarm, draw};
 use super::train::describe;
@@ -149,13 +149,14 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
             false_alarm: args.false_alarm.unwrap_or(0.05),
             ..TrainOptions::default()
         };
-        let basis = args.baseline.basis(&spec, &tr, &paths)?;
-        let (mut model, bank) = train_with_bank(
+        // The calibration beside the networks' training.
+        let (mut model, bank, basis) = train_beside(
             &spec,
             &tr,
             &paths,
             &opts,
-            basis.as_ref().map(|b| (&b.rotor, &b.measurement)),
+            || args.baseline.basis(&spec, &tr, &paths),
+            |b| b.as_ref().map(|b| (&b.rotor, &b.measurement)),
         )?;
         model.calibration = basis.and_then(|b| b.calibration);
         if let Some(p) = &args.save_model {

@@ -14,7 +14,7 @@ use crate::runargs::{
     collect_runs, extract_all, path_string, BaselineArgs, ColumnArgs, FeatureArgs, TrainingArgs,
 };
 use crate::table::{e, f, Table};
-use crate::training::{train, TrainOptions, MIN_RUNS};
+use crate::training::{train_beside, TrainOptions, MIN_RUNS};
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct Args {
@@ -110,13 +110,14 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         ..TrainOptions::default()
     };
     let paths: Vec<String> = runs.iter().map(|r| path_string(&r.path)).collect();
-    let basis = args.baseline.basis(&spec, &feats, &paths)?;
-    let mut model = train(
+    // The calibration beside the networks' training.
+    let (mut model, _, basis) = train_beside(
         &spec,
         &feats,
         &paths,
         &opts,
-        basis.as_ref().map(|b| (&b.rotor, &b.measurement)),
+        || args.baseline.basis(&spec, &feats, &paths),
+        |b| b.as_ref().map(|b| (&b.rotor, &b.measurement)),
     )?;
     model.calibration = basis.and_then(|b| b.calibration);
     let t_train = t0.elapsed().as_secs_f64() - t_feat;
