@@ -71,7 +71,6 @@ pub fn read_from(
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(true)
         .delimiter(delimiter)
-        .trim(csv::Trim::All)
         .buffer_capacity(1 << 16)
         .from_reader(Tail {
             inner: buffered,
@@ -81,21 +80,32 @@ pub fn read_from(
         .headers()
         .map_err(|e| csv_error(path, e, line_offset))?
         .iter()
-        .map(str::to_string)
+        .map(|h| h.trim_ascii().to_string())
         .collect();
     if headers.iter().all(String::is_empty) {
         return Err(Error::data(path, "empty file: no header line"));
     }
     let (ti, idx) = read.columns.resolve(path, &headers, signals)?;
     let parse = |rec: &csv::ByteRecord, line: u64, values: &mut [f64]| -> Result<f64> {
+        // One UTF-8 check per row, not per field (it was an eighth of the
+        // reading time); fields are trimmed here, not by the csv crate's
+        // `Trim`, which rebuilds every record.
+        let whole = std::str::from_utf8(rec.as_slice());
         let field = |i: usize| -> Result<f64> {
-            let raw = rec.get(i).unwrap_or_default();
-            let text = std::str::from_utf8(raw).map_err(|_| {
+            let not_utf8 = || {
                 Error::data(
                     path,
                     format!("line {line}, column `{}`: not UTF-8", headers[i]),
                 )
-            })?;
+            };
+            let text = match (&whole, rec.range(i)) {
+                (Ok(w), Some(r)) => w.get(r).ok_or_else(not_utf8)?,
+                (Ok(_), None) => "",
+                (Err(_), _) => {
+                    std::str::from_utf8(rec.get(i).unwrap_or_default()).map_err(|_| not_utf8())?
+                }
+            }
+            .trim_ascii();
             let v: f64 = text.parse().map_err(|_| {
                 Error::data(
                     path,

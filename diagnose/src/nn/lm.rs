@@ -96,12 +96,13 @@ pub struct Fit {
 /// `J^T J`, the same entries as `jac.tr_mul(&jac)` (the same dot products),
 /// half the work: each is computed once and mirrored.
 fn gram(jac: &DMatrix<f64>) -> DMatrix<f64> {
-    let p = jac.ncols();
+    let (n, p) = jac.shape();
+    let col = |j: usize| &jac.as_slice()[j * n..(j + 1) * n];
     let mut out = DMatrix::<f64>::zeros(p, p);
     for j in 0..p {
-        let cj = jac.column(j);
+        let cj = col(j);
         for i in j..p {
-            let v = jac.column(i).dot(&cj);
+            let v = rotor_core::linalg::dot_in_nalgebra_order(col(i), cj);
             out[(i, j)] = v;
             out[(j, i)] = v;
         }

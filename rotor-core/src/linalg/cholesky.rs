@@ -9,6 +9,7 @@
 
 use nalgebra::{DMatrix, Dyn};
 
+use super::dense::dot_in_nalgebra_order;
 use super::product::{gemm, StridedView};
 
 /// Panel width: a 64-column panel of a few thousand rows stays in L2.
@@ -134,7 +135,7 @@ pub fn solve_lower_transposed_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
         let diag = ls[i * n + i];
         let below = &ls[i * n + i + 1..(i + 1) * n];
         for col in bs.chunks_exact_mut(n) {
-            let dot = dot8(below, &col[i + 1..]);
+            let dot = dot_in_nalgebra_order(below, &col[i + 1..]);
             col[i] = (col[i] - dot) / diag;
         }
     }
@@ -144,27 +145,6 @@ pub fn solve_lower_transposed_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
 pub fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
     solve_lower_in_place(l, b);
     solve_lower_transposed_in_place(l, b);
-}
-
-/// nalgebra's unrolled dot product (eight partial sums, combined as
-/// `(a0 + a4) + (a1 + a5) + ...`, then the tail), reproduced exactly.
-fn dot8(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 8];
-    let chunks = a.len() / 8;
-    for (ca, cb) in a.chunks_exact(8).zip(b.chunks_exact(8)) {
-        for k in 0..8 {
-            acc[k] += ca[k] * cb[k];
-        }
-    }
-    let mut res = 0.0;
-    res += acc[0] + acc[4];
-    res += acc[1] + acc[5];
-    res += acc[2] + acc[6];
-    res += acc[3] + acc[7];
-    for k in chunks * 8..a.len() {
-        res += a[k] * b[k];
-    }
-    res
 }
 
 /// Column `j` mutably and column `p < j` shared, of a column-major matrix.

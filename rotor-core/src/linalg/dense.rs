@@ -325,6 +325,30 @@ pub(crate) fn norm1_est_product(mats: &[&DMatrix<f64>]) -> f64 {
 /// Dot product with eight independent accumulators: a plain `.sum()` is a
 /// serial chain of dependent adds that the compiler may not reorder, four
 /// times slower than this on the Schur and expm inner loops.
+/// nalgebra's `dot` of two vectors (eight partial sums combined as
+/// `res += a0 + a4; res += a1 + a5; ...`, then the tail), reproduced bit for
+/// bit on slices: nalgebra's generic version walks strided views one
+/// element at a time, several times slower, and results made with it
+/// (studies, trained networks) must not move.
+pub fn dot_in_nalgebra_order(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let chunks = a.len() / 8;
+    for (ca, cb) in a.chunks_exact(8).zip(b.chunks_exact(8)) {
+        for k in 0..8 {
+            acc[k] += ca[k] * cb[k];
+        }
+    }
+    let mut res = 0.0;
+    res += acc[0] + acc[4];
+    res += acc[1] + acc[5];
+    res += acc[2] + acc[6];
+    res += acc[3] + acc[7];
+    for k in chunks * 8..a.len() {
+        res += a[k] * b[k];
+    }
+    res
+}
+
 #[inline]
 pub fn dot(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len().min(y.len());
