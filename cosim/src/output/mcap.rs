@@ -38,7 +38,7 @@ pub struct Mcap {
 }
 
 /// Little-endian CDR (ROS 2): the encapsulation header of every message.
-pub const CDR_LE: [u8; 4] = [0x00, 0x01, 0x00, 0x00];
+const CDR_LE: [u8; 4] = [0x00, 0x01, 0x00, 0x00];
 
 fn description(c: &Column) -> String {
     let unit = c

@@ -126,7 +126,6 @@ pub fn read_from(
         }
         Ok(t)
     };
-    // One record of lookahead: the last one is judged once the end is seen.
     // One record of lookahead (the last one is judged once the end is
     // seen), in two buffers used in turn.
     let read_into = |rdr: &mut csv::Reader<Tail<BufReader<_>>>,

@@ -146,8 +146,15 @@ struct Chan {
     column: Vec<usize>,
     /// Message number that last set each field (duplicate and missing fields).
     stamp: Vec<u64>,
-    /// A CDR channel: every field of its schema, `time` included, in order.
-    cdr: Option<Vec<String>>,
+    /// A CDR channel: its schema's layout.
+    cdr: Option<CdrLayout>,
+}
+
+/// Every field of a CDR channel's schema in order, `time` included, and
+/// where `time` is.
+struct CdrLayout {
+    fields: Vec<String>,
+    time: usize,
 }
 
 /// Turns messages into rows: one message per channel and time.
@@ -252,7 +259,11 @@ impl<'p> Rows<'p> {
                 fields,
                 lookup,
                 column,
-                cdr,
+                // `time` is there: `message_time` found it in this message.
+                cdr: cdr.map(|fields| CdrLayout {
+                    time: fields.iter().position(|f| f == "time").expect("checked"),
+                    fields,
+                }),
             });
         }
         let (ti, idx) = map.resolve(self.path, &headers, signals)?;
@@ -328,7 +339,8 @@ impl<'p> Rows<'p> {
         let (cells, needed) = (&mut self.cells, &self.needed);
         let mut time = None;
         let mut next = 0;
-        let scanned = scan(m, ch.cdr.as_deref(), |k, v| {
+        let scanned = flat_json::scan(&m.data, |k, v| {
+            let v = Field::Json(v);
             if k == "time" {
                 if time.is_some() {
                     return Err("field `time` twice".to_string());
@@ -380,17 +392,9 @@ impl<'p> Rows<'p> {
     /// place, so no name is looked at (and none can be missing or twice).
     fn fill_cdr(&mut self, c: usize, m: &Message<'_>, no: u64) -> Result<f64> {
         let ch = &self.chans[c];
-        let fields = ch.cdr.as_ref().expect("a CDR channel");
-        let ti = fields.iter().position(|f| f == "time");
+        let CdrLayout { fields, time: ti } = ch.cdr.as_ref().expect("a CDR channel");
+        let ti = *ti;
         let values = cdr::values(fields.len(), &m.data).map_err(|w| self.err(m, no, None, w))?;
-        let Some(ti) = ti else {
-            return Err(self.err(
-                m,
-                no,
-                None,
-                "its schema has no field `time` (the simulation time [s], in every message cosim writes)",
-            ));
-        };
         let t = values.get(ti);
         if !t.is_finite() {
             return Err(self.err(

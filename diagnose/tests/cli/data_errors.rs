@@ -9,6 +9,11 @@ fn file(name: &str, text: &str) -> String {
     p.to_string_lossy().into_owned()
 }
 
+/// The `pairs` of `correlate --json` output (its `run` names the file).
+fn pairs(out: &str) -> serde_json::Value {
+    serde_json::from_str::<serde_json::Value>(out).unwrap()["pairs"].clone()
+}
+
 /// A clean record of `n` rows: time, d1_y, d2_y.
 fn rows(n: usize) -> String {
     let mut s = String::from("time,d1_y,plant.d2_y\n");
@@ -313,9 +318,6 @@ fn omsimulator_records_read_as_the_values_after_the_exchange() {
     assert_eq!(want.code, 0, "{}", want.stderr);
     let got = corr(&file("oms.csv", &oms));
     assert_eq!(got.code, 0, "{}", got.stderr);
-    let pairs = |out: &str| -> serde_json::Value {
-        serde_json::from_str::<serde_json::Value>(out).unwrap()["pairs"].clone()
-    };
     assert_eq!(
         pairs(&got.stdout),
         pairs(&want.stdout),
@@ -400,9 +402,6 @@ fn cut_records_and_corrupt_samples() {
     let p_cut = file("cut.csv", &cut);
     let got = call(args(&p_cut, &[]));
     assert_eq!(got.code, 0, "{}", got.stderr);
-    let pairs = |out: &str| -> serde_json::Value {
-        serde_json::from_str::<serde_json::Value>(out).unwrap()["pairs"].clone()
-    };
     assert_eq!(
         pairs(&got.stdout),
         pairs(&want.stdout),
@@ -487,9 +486,9 @@ fn omsimulators_own_result_file_reads() {
     assert_eq!(got.code, 0, "{}", got.stderr);
     let want = corr(&plain);
     assert_eq!(want.code, 0, "{}", want.stderr);
-    let v = |out: &str| serde_json::from_str::<serde_json::Value>(out).unwrap();
-    assert_eq!(v(&got.stdout)["pairs"], v(&want.stdout)["pairs"]);
-    assert_eq!(v(&got.stdout)["n"], 201);
+    assert_eq!(pairs(&got.stdout), pairs(&want.stdout));
+    let n = serde_json::from_str::<serde_json::Value>(&got.stdout).unwrap()["n"].clone();
+    assert_eq!(n, 201);
     assert!(
         got.stderr.contains("200 of 201 times are written twice") && got.stderr.contains("5 times"),
         "{}",
