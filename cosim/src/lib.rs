@@ -2,7 +2,8 @@
 //!
 //! It loads `.fmu` archives through the FMI C API like any third-party
 //! master (no model code is linked: `rotor_core` is used only to decode the
-//! plant's recorded parameters into the true fault of the sidecar), couples the plant and the
+//! plant's recorded parameters into the true fault of the sidecar and to
+//! check a test signal against the run), couples the plant and the
 //! controller by variable name with a fixed communication step, runs
 //! scenario campaigns in parallel and writes CSV, MCAP and a JSON sidecar
 //! per case; `cosim ssp` packs a scenario as an SSP 1.0 archive.
@@ -14,6 +15,7 @@
 pub mod case;
 pub mod digest;
 pub mod error;
+pub mod excitation;
 pub mod fmu;
 pub mod interrupt;
 pub mod master;

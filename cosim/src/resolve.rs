@@ -371,8 +371,15 @@ fn couplings(case: &Case, mds: [&ModelDescription; 2], errors: &mut Vec<String>)
 /// The model names of the FMUs this master is written for, by role.
 const MODEL_NAMES: [&str; 2] = ["RotorAmb", "AmbController"];
 
+/// Inputs that may stay at their start value: the controller's external
+/// test currents (`excitation_<axis>`, 0 A), which only a master with its
+/// own signal source drives.
+fn optional_input(name: &str) -> bool {
+    name.starts_with("excitation_")
+}
+
 /// Every input must be fed by a coupling or held at a value the scenario
-/// gives: an input left at its start value opens the loop, and the run
+/// gives (but the [`optional_input`]s): an input left at its start value opens the loop, and the run
 /// would "succeed" with a free-floating rotor. Swapped FMUs are named as
 /// such, since they also put the seed and the `[plant]` values on the
 /// wrong model.
@@ -396,7 +403,7 @@ fn check_inputs(
                     v.name,
                     r.name()
                 ));
-            } else if !connected && !given {
+            } else if !(connected || given || (r == Role::Controller && optional_input(&v.name))) {
                 open.push(format!("{}.{}", r.name(), v.name));
             }
         }

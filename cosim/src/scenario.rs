@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::excitation::{self, Excitation};
 
 /// The order of the exchange within a communication step: the core's, so
 /// that a case and `rotor_core::stepper::SampledLoop` mean the same thing.
@@ -75,6 +76,8 @@ pub struct Entry {
     pub abort_above: Option<f64>,
     /// Explicit couplings `"plant.a -> controller.b"`; default: by equal names.
     pub connections: Option<Vec<String>>,
+    /// A test current injected by the controller (ISO 14839-3).
+    pub excitation: Option<Excitation>,
     /// Parameter values by FMU variable name.
     #[serde(default)]
     pub plant: BTreeMap<String, toml::Value>,
@@ -110,6 +113,10 @@ pub struct Case {
     pub mcap_encoding: McapEncoding,
     pub abort_above: f64,
     pub connections: Option<Vec<String>>,
+    /// Absent from the sidecar when there is none, so cases without one keep
+    /// their fingerprints.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub excitation: Option<Excitation>,
     pub plant: BTreeMap<String, toml::Value>,
     pub controller: BTreeMap<String, toml::Value>,
 }
@@ -247,9 +254,12 @@ fn merge(d: &Entry, e: &Entry, base: &Path) -> Result<Case> {
             .unwrap_or(McapEncoding::Cdr),
         abort_above: e.abort_above.or(d.abort_above).unwrap_or(1e3),
         connections: e.connections.clone().or(d.connections.clone()),
+        excitation: e.excitation.clone().or(d.excitation.clone()),
         plant,
         controller,
     };
+    let mut case = case;
+    excitation::apply(&mut case, e.duration_s.or(d.duration_s).is_some())?;
     check(&case)?;
     Ok(case)
 }
@@ -285,5 +295,5 @@ pub fn check(c: &Case) -> Result<()> {
             c.abort_above
         )));
     }
-    Ok(())
+    excitation::check(c)
 }

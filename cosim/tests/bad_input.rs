@@ -434,3 +434,85 @@ fn complete_cases_of_another_fmu_build_are_rerun() {
         "the new build's outputs are kept\n{err}"
     );
 }
+
+#[test]
+fn a_test_signal_that_does_not_fit_the_run_is_refused() {
+    let case = |head: &str, exc: &str| {
+        common::with_fmus(
+            2,
+            &format!("name = \"x\"\n{head}excitation = {{ axis = \"y1\", kind = \"multisine\", {exc} }}\n"),
+        )
+    };
+    let ok = "amplitude_a = 0.05, band_hz = [10.0, 500.0]";
+    expect(
+        "exc-saturates",
+        &case(
+            "duration_s = 3.0\n",
+            "amplitude_a = 0.5, band_hz = [10.0, 500.0]",
+        ),
+        2,
+        &[
+            "`excitation_amplitude_a` = 0.5 A",
+            "saturate",
+            "current_limit_a = 0.307 A",
+        ],
+    );
+    expect(
+        "exc-periods",
+        &case("duration_s = 5.0\n", &format!("{ok}, periods = 10")),
+        2,
+        &[
+            "excitation.periods = 10",
+            "need duration_s >= 11 s",
+            "duration_s = 5 s",
+        ],
+    );
+    expect(
+        "exc-whole",
+        &case("duration_s = 1.0\n", &format!("{ok}, period_s = 0.10005")),
+        2,
+        &["excitation.period_s = 0.10005 s is not a whole number"],
+    );
+    expect(
+        "exc-nyquist",
+        &case(
+            "duration_s = 3.0\ndecimation = 4\n",
+            "amplitude_a = 0.05, band_hz = [10.0, 1500.0]",
+        ),
+        2,
+        &["upper edge 1500 Hz", "Nyquist frequency 1250 Hz"],
+    );
+    expect(
+        "exc-short",
+        &case("duration_s = 2.0\n", ok),
+        2,
+        &["must hold 1 settling and at least two averaged periods"],
+    );
+    expect(
+        "exc-axis",
+        &common::with_fmus(
+            2,
+            "name = \"x\"\nexcitation = { axis = \"x1\", kind = \"multisine\", amplitude_a = 0.05, band_hz = [10.0, 500.0] }\n",
+        ),
+        2,
+        &["excitation.axis = \"x1\": must be one of y1, y4, z1, z4"],
+    );
+    expect(
+        "exc-twice",
+        &format!(
+            "{}[controller]\nexcitation_kind = 1\n",
+            case("duration_s = 3.0\n", ok)
+        ),
+        2,
+        &["[controller] excitation_kind and an excitation table both set the test signal"],
+    );
+    expect(
+        "exc-kind",
+        &common::with_fmus(
+            2,
+            "name = \"x\"\nexcitation = { axis = \"y1\", kind = \"chirp\", amplitude_a = 0.05, band_hz = [10.0, 500.0] }\n",
+        ),
+        2,
+        &["chirp", "multisine"],
+    );
+}

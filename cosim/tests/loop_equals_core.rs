@@ -1,10 +1,12 @@
 //! The closed loop through the FMUs (FMI 2 and FMI 3, Gauss-Seidel and
 //! Jacobi, with a fault, unbalance, force and sensor noise) equals
-//! `rotor_core`'s `SampledLoop` with the same seed, step and ordering.
+//! `rotor_core`'s `SampledLoop` with the same seed, step and ordering, also
+//! with the controller's test signal on.
 //! Needs the real FMUs: `cargo xtask fmu`.
 
 mod common;
 
+use rotor_core::excitation::{ExcitationKind, ExcitationSpec};
 use rotor_core::fault::{FaultPosition, ShaftFault};
 use rotor_core::spec::Segment;
 use rotor_core::stepper::{Ordering, SampledLoop};
@@ -12,7 +14,7 @@ use rotor_core::{Model, RotorAmbSystem, RotorSpec};
 
 const AXES: [&str; 4] = ["y1", "y4", "z1", "z4"];
 
-fn columns() -> Vec<String> {
+fn columns(excited: bool) -> Vec<String> {
     let mut c = Vec::new();
     for q in ["y", "z", "vy", "vz"] {
         for d in 1..=4 {
@@ -26,6 +28,9 @@ fn columns() -> Vec<String> {
             c.push(format!("controller.x_{a}_{k}"));
         }
     }
+    if excited {
+        c.push("controller.injected_y4".into());
+    }
     c
 }
 
@@ -33,10 +38,29 @@ fn columns() -> Vec<String> {
 fn reference_row(l: &SampledLoop) -> Vec<f64> {
     let mut r = l.plant.disc_signals().to_vec();
     r.extend(l.plant.sensor_m());
-    r.extend(l.controller.currents_a());
+    r.extend(l.currents_a());
     r.extend_from_slice(l.controller.states());
+    if l.excitation.is_some() {
+        r.push(l.injected_a()[1]);
+    }
     r
 }
+
+/// The test signal of [`check`]'s excited runs, as the scenario states it.
+fn excitation() -> ExcitationSpec {
+    ExcitationSpec {
+        kind: ExcitationKind::Multisine,
+        axis: 1,
+        amplitude_a: 0.05,
+        f_min_hz: 10.0,
+        f_max_hz: 1000.0,
+        period_s: 0.01,
+        lines: 200,
+        seed: 7,
+    }
+}
+
+const EXCITATION: &str = "excitation = { axis = \"y4\", kind = \"multisine\", amplitude_a = 0.05, band_hz = [10.0, 1000.0], period_s = 0.01 }\n";
 
 fn spec() -> RotorSpec {
     let mut s = RotorSpec::default();
@@ -54,13 +78,14 @@ fn spec() -> RotorSpec {
     s
 }
 
-fn check(version: u8, ordering: &str, core_ordering: Ordering) {
+fn check(version: u8, ordering: &str, core_ordering: Ordering, excited: bool) {
     let h = 1e-4;
     let steps = 600;
-    let dir = common::scratch(&format!("core-fmi{version}-{ordering}"));
-    let record: Vec<String> = columns().iter().map(|c| format!("{c:?}")).collect();
+    let dir = common::scratch(&format!("core-fmi{version}-{ordering}-{excited}"));
+    let record: Vec<String> = columns(excited).iter().map(|c| format!("{c:?}")).collect();
     let body = format!(
-        "name = \"eq\"\nduration_s = {}\nstep_s = {h:?}\nseed = 7\nordering = \"{ordering}\"\nformat = \"csv\"\nrecord = [{}]\n[plant]\nsensor_noise_m2_s = 1e-14\nshaft_elements_s1 = 3\nshaft_elements_s2 = 1\nfault_segment = 1\nfault_position = 1\nfault_xi_s = 0.7\nfault_xi_b = 0.7\nfault_length_m = 0.02\n",
+        "name = \"eq\"\n{}duration_s = {}\nstep_s = {h:?}\nseed = 7\nordering = \"{ordering}\"\nformat = \"csv\"\nrecord = [{}]\n[plant]\nsensor_noise_m2_s = 1e-14\nshaft_elements_s1 = 3\nshaft_elements_s2 = 1\nfault_segment = 1\nfault_position = 1\nfault_xi_s = 0.7\nfault_xi_b = 0.7\nfault_length_m = 0.02\n",
+        if excited { EXCITATION } else { "" },
         steps as f64 * h,
         record.join(", ")
     );
@@ -74,11 +99,14 @@ fn check(version: u8, ordering: &str, core_ordering: Ordering) {
     ]);
     assert!(out.status.success(), "{}", common::stderr(&out));
     let (header, rows) = common::read_csv(&dir.join("eq.csv"));
-    assert_eq!(header, columns());
+    assert_eq!(header, columns(excited));
     assert_eq!(rows.len(), steps + 1);
 
     let sys = RotorAmbSystem::from_spec(&spec()).unwrap();
     let mut reference = sys.sampled_loop(Model::Full, core_ordering, h).unwrap();
+    if excited {
+        reference = reference.with_excitation(excitation().generator(0.307).unwrap());
+    }
     let scale: Vec<f64> = (0..header.len())
         .map(|j| rows.iter().map(|r| r[j + 1].abs()).fold(0.0, f64::max))
         .collect();
@@ -105,20 +133,30 @@ fn check(version: u8, ordering: &str, core_ordering: Ordering) {
 
 #[test]
 fn fmi2_gauss_seidel_equals_sampled_loop() {
-    check(2, "gauss-seidel", Ordering::GaussSeidel);
+    check(2, "gauss-seidel", Ordering::GaussSeidel, false);
+}
+
+#[test]
+fn fmi2_gauss_seidel_with_a_test_signal_equals_sampled_loop() {
+    check(2, "gauss-seidel", Ordering::GaussSeidel, true);
+}
+
+#[test]
+fn fmi3_jacobi_with_a_test_signal_equals_sampled_loop() {
+    check(3, "jacobi", Ordering::Jacobi, true);
 }
 
 #[test]
 fn fmi2_jacobi_equals_sampled_loop() {
-    check(2, "jacobi", Ordering::Jacobi);
+    check(2, "jacobi", Ordering::Jacobi, false);
 }
 
 #[test]
 fn fmi3_gauss_seidel_equals_sampled_loop() {
-    check(3, "gauss-seidel", Ordering::GaussSeidel);
+    check(3, "gauss-seidel", Ordering::GaussSeidel, false);
 }
 
 #[test]
 fn fmi3_jacobi_equals_sampled_loop() {
-    check(3, "jacobi", Ordering::Jacobi);
+    check(3, "jacobi", Ordering::Jacobi, false);
 }

@@ -21,7 +21,9 @@ pub mod corr;
 pub mod data;
 pub mod diagnosis;
 pub mod error;
+pub mod excitation;
 pub mod features;
+pub mod frf;
 pub mod model;
 pub mod nn;
 pub mod npy;
@@ -70,6 +72,10 @@ pub enum Command {
     Export(commands::export::Args),
     /// Sample correlations R_ab(tau) = E{a(t) b(t+tau)} of a run's signals, with Bartlett standard errors.
     Correlate(commands::correlate::Args),
+    /// Frequency response between two recorded signals of an excitation test: H1, H2, coherence, confidence intervals, the model beside.
+    Frf(commands::frf::Args),
+    /// ISO 14839-3 test from excitation runs: measured sensitivity peak and zone per axis beside the model's.
+    Sensitivity(commands::sensitivity::Args),
     /// Fit the rotor model to healthy runs (stiffness, masses, AMB constant, damping, noise); write the calibrated rotor file.
     Calibrate(commands::calibrate::Args),
     /// Train the networks A1..A4 (Table 3) on healthy runs; write the model with its detection thresholds.
@@ -91,6 +97,8 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
         Command::Controller(a) => commands::controller::run(&a, out),
         Command::Export(a) => commands::export::run(&a, out),
         Command::Correlate(a) => commands::correlate::run(&a, out),
+        Command::Frf(a) => commands::frf::run(&a, out),
+        Command::Sensitivity(a) => commands::sensitivity::run(&a, out),
         Command::Calibrate(a) => commands::calibrate::run(&a, out),
         Command::Train(a) => commands::train::run(&a, out),
         Command::Detect(a) => commands::detect::run(&a, out),

@@ -19,8 +19,20 @@
 //! `w0^k`: all in V. Each `doStep` is exact for any communication step: the
 //! input is held over the step (zero-order hold), the state advanced with
 //! the matrix exponential, cached per step size. The current is computed
-//! from the state at the end of the step: no direct feedthrough.
+//! from the state at the end of the step: no direct feedthrough from the
+//! displacements.
+//!
+//! **The AMB as exciter (ISO 14839-3).** A test current is added to each
+//! axis' control current, where the standard injects between controller and
+//! power amplifier: `current = kp (c~ x) + injected`, with
+//! `injected = excitation_<axis>` (an input, direct feedthrough) plus, on
+//! the axis `excitation_axis`, the built-in generator
+//! (`rotor_core::excitation`: multisine, logarithmic sweep or PRBS),
+//! evaluated at the end of each step. `injected_<axis>` reports it, so the
+//! ratio of `current_<axis>` to `injected_<axis>` is the axis' sensitivity
+//! function `1/(1 + L)` with the loop broken at the current.
 
+use fmi_export::Value;
 use fmi_export::{
     export_fmi2, export_fmi3, free_at_unload, DefaultExperiment, FmuModel, Logger, ModelError,
     StaticTable, ValueReference, Variable,
@@ -28,6 +40,7 @@ use fmi_export::{
 use rotor_core::controller::{
     ControllerDesign, ControllerSpec, ControllerStateSpace, TransferFunction6,
 };
+use rotor_core::excitation::{ExcitationKind, ExcitationSpec, Generator};
 use rotor_core::stepper::ControllerStepper;
 use rotor_core::{RotorError, RotorSpec};
 
@@ -44,10 +57,25 @@ pub mod vr {
     pub const C0: ValueReference = 7;
     pub const KS: ValueReference = 13;
     pub const KP: ValueReference = 14;
+    /// The generator: kind, axis, lines (Int32), seed (UInt64), then the
+    /// Float64 amplitude, band, period and the current limit.
+    pub const EXC_KIND: ValueReference = 15;
+    pub const EXC_AXIS: ValueReference = 16;
+    pub const EXC_LINES: ValueReference = 17;
+    pub const EXC_SEED: ValueReference = 18;
+    pub const EXC_AMPLITUDE: ValueReference = 19;
+    pub const EXC_F_MIN: ValueReference = 20;
+    pub const EXC_F_MAX: ValueReference = 21;
+    pub const EXC_PERIOD: ValueReference = 22;
+    pub const CURRENT_LIMIT: ValueReference = 23;
     /// `bearing_<axis>` inputs: `INPUT + axis`.
     pub const INPUT: ValueReference = 100;
+    /// `excitation_<axis>` inputs: `EXCITATION + axis`.
+    pub const EXCITATION: ValueReference = 110;
     /// `current_<axis>` outputs: `CURRENT + axis`.
     pub const CURRENT: ValueReference = 200;
+    /// `injected_<axis>` outputs: `INJECTED + axis`.
+    pub const INJECTED: ValueReference = 210;
     /// `x_<axis>_<k>` outputs: `STATE + 6 axis + (k - 1)`.
     pub const STATE: ValueReference = 300;
 }
@@ -101,6 +129,51 @@ static VARIABLES: StaticTable<Vec<Variable>> = StaticTable::new(|| {
             .start_f64(amb.amplifier_gain_a_v)
             .description("Power amplifier gain kp: control current = kp * controller voltage, Table 2; all four axes"),
     );
+    let exc = ExcitationSpec::default();
+    v.push(
+        Variable::i32("excitation_kind", vr::EXC_KIND)
+            .parameter()
+            .start(Value::I32(exc.kind.code()))
+            .min(Value::I32(0))
+            .max(Value::I32(3))
+            .description("Built-in test-signal generator (ISO 14839-3 excitation): 0 off, 1 multisine (random phases), 2 logarithmic sweep, 3 PRBS; periodic in excitation_period_s"),
+    );
+    v.push(
+        Variable::i32("excitation_axis", vr::EXC_AXIS)
+            .parameter()
+            .start(Value::I32(exc.axis as i32))
+            .min(Value::I32(0))
+            .max(Value::I32(3))
+            .description("Axis the generator drives: 0 y1, 1 y4, 2 z1, 3 z4"),
+    );
+    v.push(
+        Variable::i32("excitation_lines", vr::EXC_LINES)
+            .parameter()
+            .start(Value::I32(exc.lines as i32))
+            .min(Value::I32(1))
+            .description("Multisine: at most this many lines, harmonics of 1/excitation_period_s in the band (log-spaced when the band holds more) [1]"),
+    );
+    v.push(
+        Variable::u64("excitation_seed", vr::EXC_SEED)
+            .parameter()
+            .start(Value::U64(exc.seed))
+            .description("Seed of the multisine phases and of the PRBS start state [1]"),
+    );
+    for (name, r, unit, start, what) in [
+        ("excitation_amplitude_a", vr::EXC_AMPLITUDE, "A", exc.amplitude_a, "Peak of the generated test current; at most current_limit_a"),
+        ("excitation_f_min_hz", vr::EXC_F_MIN, "Hz", exc.f_min_hz, "Lower edge of the excited band (sweep start)"),
+        ("excitation_f_max_hz", vr::EXC_F_MAX, "Hz", exc.f_max_hz, "Upper edge of the excited band (sweep end; PRBS clock >= 2.5 times it)"),
+        ("excitation_period_s", vr::EXC_PERIOD, "s", exc.period_s, "Period of the test signal: lines on multiples of 1/period; a whole number of communication steps for leakage-free averaging"),
+        ("current_limit_a", vr::CURRENT_LIMIT, "A", RotorSpec::default().amb.bias_current_a, "Largest test-current peak accepted: the bias current ib (Table 2), beyond which one magnet's coil current would turn negative"),
+    ] {
+        v.push(
+            Variable::f64(name, r)
+                .parameter()
+                .unit(unit)
+                .start_f64(start)
+                .description(what),
+        );
+    }
     for (i, axis) in AXES.iter().enumerate() {
         v.push(
             Variable::f64(format!("bearing_{axis}"), vr::INPUT + i as u32)
@@ -114,13 +187,38 @@ static VARIABLES: StaticTable<Vec<Variable>> = StaticTable::new(|| {
     }
     for (i, axis) in AXES.iter().enumerate() {
         v.push(
+            Variable::f64(format!("excitation_{axis}"), vr::EXCITATION + i as u32)
+                .input()
+                .unit("A")
+                .start_f64(0.0)
+                .description(format!(
+                    "External test current added to the {axis} control current (ISO 14839-3 injection point: controller output); passes straight to current_{axis}"
+                )),
+        );
+    }
+    for (i, axis) in AXES.iter().enumerate() {
+        let ex = vr::EXCITATION + i as u32;
+        v.push(
             Variable::f64(format!("current_{axis}"), vr::CURRENT + i as u32)
                 .output()
                 .unit("A")
-                .depends_on(&[])
-                .initially_depends_on(&[])
+                .depends_on(&[ex])
+                .initially_depends_on(&[ex])
                 .description(format!(
-                    "Control current of the {axis} bearing coil, kp (c~5 x1 + ... + c~0 x6), from the state at the end of the step"
+                    "Control current of the {axis} bearing coil, kp (c~5 x1 + ... + c~0 x6) from the state at the end of the step, plus injected_{axis}"
+                )),
+        );
+    }
+    for (i, axis) in AXES.iter().enumerate() {
+        let ex = vr::EXCITATION + i as u32;
+        v.push(
+            Variable::f64(format!("injected_{axis}"), vr::INJECTED + i as u32)
+                .output()
+                .unit("A")
+                .depends_on(&[ex])
+                .initially_depends_on(&[ex])
+                .description(format!(
+                    "Test current injected on the {axis} axis: excitation_{axis} plus the built-in generator at the current time (0 when off); current_{axis} / injected_{axis} is the sensitivity function"
                 )),
         );
     }
@@ -148,9 +246,14 @@ static VARIABLES: StaticTable<Vec<Variable>> = StaticTable::new(|| {
     v
 });
 
-/// Bytes of a serialized state: format tag, 14 parameters, 4 inputs, 24 states.
-const STATE_FORMAT: u32 = 2;
-const N_SERIAL: usize = 14 + 4 + 24;
+/// Serialized state: format tag, initialised flag, then [`N_SERIAL_F64`]
+/// Float64 (14 parameters, 4 displacements, 24 states, 4 excitation inputs,
+/// the generator's 5 reals, the clock) and the generator's 4 integers as
+/// 8 bytes each.
+const STATE_FORMAT: u32 = 3;
+const N_SERIAL_F64: usize = 14 + 4 + 24 + 4 + 5 + 1;
+const N_SERIAL_INT: usize = 4;
+const SERIAL_BYTES: usize = 5 + 8 * (N_SERIAL_F64 + N_SERIAL_INT);
 
 /// The controller model behind the FMU.
 pub struct AmbController {
@@ -158,9 +261,16 @@ pub struct AmbController {
     ks: f64,
     kp: f64,
     input_m: [f64; 4],
+    /// `excitation_<axis>` [A].
+    excitation_a: [f64; 4],
+    excitation: ExcitationSpec,
+    current_limit_a: f64,
+    /// Time of the last communication point [s] (the generator's clock).
+    time_s: f64,
     /// Built at the end of initialization (and on restoring a state);
     /// before that the state is zero.
     stepper: Option<ControllerStepper>,
+    generator: Option<Generator>,
     /// Largest communication step the exact step can take ([`exact_step_limit`]).
     max_step_s: f64,
 }
@@ -240,11 +350,38 @@ impl AmbController {
         }
     }
 
+    /// `injected_<axis>`: the external input plus the generator now.
+    fn injected(&self, axis: usize) -> f64 {
+        let generated = self
+            .generator
+            .as_ref()
+            .map_or(0.0, |g| g.on_axis_a(axis, self.time_s));
+        self.excitation_a[axis] + generated
+    }
+
     fn currents(&self) -> [f64; 4] {
-        self.stepper
+        let mut i = self
+            .stepper
             .as_ref()
             .map(|s| s.currents_a())
-            .unwrap_or([0.0; 4])
+            .unwrap_or([0.0; 4]);
+        for (axis, i) in i.iter_mut().enumerate() {
+            *i += self.injected(axis);
+        }
+        i
+    }
+
+    fn generator(&self) -> Result<Generator, ModelError> {
+        self.excitation
+            .generator(self.current_limit_a)
+            .map_err(|e| match e {
+                RotorError::InvalidParameter {
+                    field,
+                    value,
+                    reason,
+                } => ModelError::invalid(&field, value, &reason),
+                other => ModelError::Error(other.to_string()),
+            })
     }
 }
 
@@ -273,7 +410,12 @@ impl FmuModel for AmbController {
             ks: amb.sensor_gain_v_m,
             kp: amb.amplifier_gain_a_v,
             input_m: [0.0; 4],
+            excitation_a: [0.0; 4],
+            excitation: ExcitationSpec::default(),
+            current_limit_a: amb.bias_current_a,
+            time_s: 0.0,
             stepper: None,
+            generator: None,
             max_step_s: 0.0,
         }
     }
@@ -284,6 +426,17 @@ impl FmuModel for AmbController {
             return Ok(self.currents()[(r - vr::CURRENT) as usize]);
         }
         Ok(match r {
+            r if (vr::INJECTED..vr::INJECTED + 4).contains(&r) => {
+                self.injected((r - vr::INJECTED) as usize)
+            }
+            r if (vr::EXCITATION..vr::EXCITATION + 4).contains(&r) => {
+                self.excitation_a[(r - vr::EXCITATION) as usize]
+            }
+            vr::EXC_AMPLITUDE => self.excitation.amplitude_a,
+            vr::EXC_F_MIN => self.excitation.f_min_hz,
+            vr::EXC_F_MAX => self.excitation.f_max_hz,
+            vr::EXC_PERIOD => self.excitation.period_s,
+            vr::CURRENT_LIMIT => self.current_limit_a,
             r if (vr::A0..vr::A0 + 6).contains(&r) => self.tf.denominator[(r - vr::A0) as usize],
             r if (vr::C0..vr::C0 + 6).contains(&r) => self.tf.numerator[(r - vr::C0) as usize],
             vr::KS => self.ks,
@@ -312,16 +465,81 @@ impl FmuModel for AmbController {
             r if (vr::C0..vr::C0 + 6).contains(&r) => self.tf.numerator[(r - vr::C0) as usize] = v,
             vr::KS => self.ks = v,
             vr::KP => self.kp = v,
+            r if (vr::EXCITATION..vr::EXCITATION + 4).contains(&r) => {
+                self.excitation_a[(r - vr::EXCITATION) as usize] = v
+            }
+            vr::EXC_AMPLITUDE => self.excitation.amplitude_a = v,
+            vr::EXC_F_MIN => self.excitation.f_min_hz = v,
+            vr::EXC_F_MAX => self.excitation.f_max_hz = v,
+            vr::EXC_PERIOD => self.excitation.period_s = v,
+            vr::CURRENT_LIMIT => self.current_limit_a = v,
             r => return Err(ModelError::unknown_vr(r, "Float64 parameter or input")),
         }
         Ok(())
     }
 
+    fn get_i32(&self, r: ValueReference) -> Result<i32, ModelError> {
+        Ok(match r {
+            vr::EXC_KIND => self.excitation.kind.code(),
+            vr::EXC_AXIS => self.excitation.axis as i32,
+            vr::EXC_LINES => self.excitation.lines as i32,
+            r => return Err(ModelError::unknown_vr(r, "Int32")),
+        })
+    }
+
+    fn set_i32(&mut self, r: ValueReference, v: i32) -> Result<(), ModelError> {
+        // The table's min/max keep kind and axis in range, lines >= 1.
+        match r {
+            vr::EXC_KIND => {
+                self.excitation.kind = ExcitationKind::from_code(v)
+                    .map_err(|e| ModelError::invalid("excitation_kind", v, &e.to_string()))?
+            }
+            vr::EXC_AXIS => self.excitation.axis = v.clamp(0, 3) as usize,
+            vr::EXC_LINES => self.excitation.lines = v.max(1) as u32,
+            r => return Err(ModelError::unknown_vr(r, "Int32")),
+        }
+        Ok(())
+    }
+
+    fn get_u64(&self, r: ValueReference) -> Result<u64, ModelError> {
+        match r {
+            vr::EXC_SEED => Ok(self.excitation.seed),
+            r => Err(ModelError::unknown_vr(r, "UInt64")),
+        }
+    }
+
+    fn set_u64(&mut self, r: ValueReference, v: u64) -> Result<(), ModelError> {
+        match r {
+            vr::EXC_SEED => self.excitation.seed = v,
+            r => return Err(ModelError::unknown_vr(r, "UInt64")),
+        }
+        Ok(())
+    }
+
+    fn enter_initialization(&mut self, start_time: f64, _log: &Logger) -> Result<(), ModelError> {
+        self.time_s = start_time;
+        Ok(())
+    }
+
     fn exit_initialization(&mut self, log: &Logger) -> Result<(), ModelError> {
         let (mut stepper, max_step_s) = self.build()?;
+        let generator = self.generator()?;
         stepper.set_input(self.input_m);
         self.stepper = Some(stepper);
         self.max_step_s = max_step_s;
+        if generator.is_on() {
+            let e = generator.spec();
+            log.event(&format!(
+                "test signal: {} on {}, {} A peak, {}-{} Hz, period {} s",
+                e.kind.name(),
+                AXES[e.axis],
+                e.amplitude_a,
+                e.f_min_hz,
+                e.f_max_hz,
+                e.period_s
+            ));
+        }
+        self.generator = generator.is_on().then_some(generator);
         log.event(&format!(
             "controller ready: a = {:?}, c = {:?}, ks = {} V/m, kp = {} A/V, w0 = {} rad/s",
             self.tf.denominator,
@@ -333,55 +551,86 @@ impl FmuModel for AmbController {
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, h: f64, _log: &Logger) -> Result<(), ModelError> {
+    fn do_step(&mut self, t: f64, h: f64, _log: &Logger) -> Result<(), ModelError> {
         let s = self
             .stepper
             .as_mut()
             .ok_or_else(|| ModelError::Error("controller not initialized".into()))?;
         ModelError::check_step_size(h, self.max_step_s, "controller")?;
-        s.step(h).map_err(|e| ModelError::Error(e.to_string()))
+        s.step(h).map_err(|e| ModelError::Error(e.to_string()))?;
+        // As rotor_core::stepper::SampledLoop: t_k + h.
+        self.time_s = t + h;
+        Ok(())
     }
 
     fn serialize_state(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(5 + 8 * N_SERIAL);
+        let mut out = Vec::with_capacity(SERIAL_BYTES);
         out.extend_from_slice(&STATE_FORMAT.to_le_bytes());
         out.push(self.stepper.is_some() as u8);
-        let gains = [self.ks, self.kp];
+        let e = &self.excitation;
+        let scalars = [
+            self.ks,
+            self.kp,
+            e.amplitude_a,
+            e.f_min_hz,
+            e.f_max_hz,
+            e.period_s,
+            self.current_limit_a,
+            self.time_s,
+        ];
         let states = self.states();
         let values = self
             .tf
             .denominator
             .iter()
             .chain(self.tf.numerator.iter())
-            .chain(gains.iter())
+            .chain(scalars[..2].iter())
             .chain(self.input_m.iter())
-            .chain(states.iter());
+            .chain(states.iter())
+            .chain(self.excitation_a.iter())
+            .chain(scalars[2..].iter());
         for v in values {
             out.extend_from_slice(&v.to_le_bytes());
+        }
+        for i in [e.kind.code() as u64, e.axis as u64, e.lines as u64, e.seed] {
+            out.extend_from_slice(&i.to_le_bytes());
         }
         out
     }
 
     fn deserialize_state(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
-        if bytes.len() != 5 + 8 * N_SERIAL
-            || bytes[..4] != STATE_FORMAT.to_le_bytes()
-            || bytes[4] > 1
-        {
+        if bytes.len() != SERIAL_BYTES || bytes[..4] != STATE_FORMAT.to_le_bytes() || bytes[4] > 1 {
             return Err(ModelError::Error(format!(
-                "controller state: expected format {STATE_FORMAT} with {} bytes, got {} bytes",
-                5 + 8 * N_SERIAL,
+                "controller state: expected format {STATE_FORMAT} with {SERIAL_BYTES} bytes, got {} bytes",
                 bytes.len()
             )));
         }
-        let f: Vec<f64> = bytes[5..]
+        let words: Vec<[u8; 8]> = bytes[5..]
             .chunks_exact(8)
-            .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+            .map(|b| b.try_into().unwrap())
+            .collect();
+        let f: Vec<f64> = words[..N_SERIAL_F64]
+            .iter()
+            .map(|b| f64::from_le_bytes(*b))
+            .collect();
+        let n: Vec<u64> = words[N_SERIAL_F64..]
+            .iter()
+            .map(|b| u64::from_le_bytes(*b))
             .collect();
         if !f.iter().all(|v| v.is_finite()) {
             // A set refuses non-finite values; so does a corrupted image.
             return Err(ModelError::Error(
                 "controller state: non-finite value in the serialized state".into(),
             ));
+        }
+        let corrupt =
+            || ModelError::Error("controller state: generator settings out of range".into());
+        let kind = i32::try_from(n[0])
+            .ok()
+            .and_then(|c| ExcitationKind::from_code(c).ok())
+            .ok_or_else(corrupt)?;
+        if n[1] > 3 || n[2] == 0 || n[2] > i32::MAX as u64 {
+            return Err(corrupt());
         }
         let mut next = AmbController {
             tf: TransferFunction6 {
@@ -391,7 +640,21 @@ impl FmuModel for AmbController {
             ks: f[12],
             kp: f[13],
             input_m: f[14..18].try_into().unwrap(),
+            excitation_a: f[42..46].try_into().unwrap(),
+            excitation: ExcitationSpec {
+                kind,
+                axis: n[1] as usize,
+                amplitude_a: f[46],
+                f_min_hz: f[47],
+                f_max_hz: f[48],
+                period_s: f[49],
+                lines: n[2] as u32,
+                seed: n[3],
+            },
+            current_limit_a: f[50],
+            time_s: f[51],
             stepper: None,
+            generator: None,
             max_step_s: 0.0,
         };
         if bytes[4] == 1 {
@@ -415,6 +678,11 @@ impl FmuModel for AmbController {
             s.set_states(&f[18..42])
                 .map_err(|e| ModelError::Error(e.to_string()))?;
             next.stepper = Some(s);
+            let g = match &self.generator {
+                Some(g) if *g.spec() == next.excitation => g.clone(),
+                _ => next.generator()?,
+            };
+            next.generator = g.is_on().then_some(g);
         }
         *self = next;
         Ok(())

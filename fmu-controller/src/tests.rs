@@ -465,6 +465,139 @@ fn fmi2_null_pointers_and_bad_references_are_errors() {
     }
 }
 
+fn set_i32_2(f: &Fmu2, r: u32, v: i32) -> fmi2Status {
+    unsafe { f2::fmi2SetInteger(f.0, &r, 1, &v) }
+}
+
+/// The generator on z1: a multisine of 0.05 A peak, 10-800 Hz, period 0.1 s.
+fn excited2() -> Fmu2 {
+    let f = Fmu2::new();
+    assert_eq!(set_i32_2(&f, vr::EXC_KIND, 1), OK2);
+    assert_eq!(set_i32_2(&f, vr::EXC_AXIS, 2), OK2);
+    assert_eq!(set_i32_2(&f, vr::EXC_LINES, 40), OK2);
+    assert_eq!(f.set(vr::EXC_AMPLITUDE, 0.05), OK2);
+    assert_eq!(f.set(vr::EXC_F_MIN, 10.0), OK2);
+    assert_eq!(f.set(vr::EXC_F_MAX, 800.0), OK2);
+    assert_eq!(f.set(vr::EXC_PERIOD, 0.1), OK2);
+    f
+}
+
+#[test]
+fn generator_adds_its_signal_to_the_current_of_its_axis() {
+    use rotor_core::excitation::{ExcitationKind, ExcitationSpec};
+    let f = excited2();
+    f.init();
+    let quiet = Fmu2::new();
+    quiet.init();
+    let g = ExcitationSpec {
+        kind: ExcitationKind::Multisine,
+        axis: 2,
+        amplitude_a: 0.05,
+        f_min_hz: 10.0,
+        f_max_hz: 800.0,
+        period_s: 0.1,
+        lines: 40,
+        seed: 1,
+    }
+    .generator(0.307)
+    .unwrap();
+    let h = 1e-4;
+    let mut t = 0.0;
+    let mut peak = 0.0f64;
+    for k in 0..1500 {
+        for m in [&f, &quiet] {
+            set_inputs2(m, t);
+            assert_eq!(m.step(t, h), OK2);
+        }
+        t += h;
+        // The FMU's clock is t_k + h, as the master's.
+        let injected = f.get(vr::INJECTED + 2);
+        assert_eq!(injected.to_bits(), g.value_a(t).to_bits(), "step {k}");
+        for axis in [0, 1, 3] {
+            assert_eq!(f.get(vr::INJECTED + axis), 0.0);
+        }
+        // The controller does not see its own injection (open loop here):
+        // the currents are the undisturbed ones plus the test signal.
+        let (a, b) = (f.outputs(), quiet.outputs());
+        assert_eq!(a[4..], b[4..], "states");
+        assert_eq!(a[2], b[2] + injected);
+        assert_eq!([a[0], a[1], a[3]], [b[0], b[1], b[3]]);
+        peak = peak.max(injected.abs());
+    }
+    assert!(peak > 0.045 && peak <= 0.0505, "{peak}");
+}
+
+#[test]
+fn external_excitation_passes_straight_to_the_current() {
+    let f = Fmu2::new();
+    f.init();
+    let before = f.get(vr::CURRENT + 1);
+    assert_eq!(f.set(vr::EXCITATION + 1, 0.01), OK2);
+    assert_eq!(f.get(vr::INJECTED + 1), 0.01);
+    assert_eq!(f.get(vr::CURRENT + 1), before + 0.01, "direct feedthrough");
+    assert_eq!(f.get(vr::CURRENT), 0.0);
+}
+
+#[test]
+fn generator_state_restores_bit_identically() {
+    let f = excited2();
+    f.init();
+    let h = 1e-4;
+    let injected = |f: &Fmu2, t0: f64, n: usize| {
+        let mut out = run(f, t0, n, h);
+        out.push(f.get(vr::INJECTED + 2).to_bits());
+        out
+    };
+    injected(&f, 0.0, 333);
+    let t1 = 333.0 * h;
+    let mut s: fmi2FMUstate = null_mut();
+    unsafe { assert_eq!(f2::fmi2GetFMUstate(f.0, &mut s), OK2) };
+    let first = injected(&f, t1, 50);
+    // Another instance with the generator off takes the whole state.
+    let g = Fmu2::new();
+    g.init();
+    let mut size = 0usize;
+    unsafe {
+        assert_eq!(f2::fmi2SerializedFMUstateSize(f.0, s, &mut size), OK2);
+        let mut bytes = vec![0 as fmi2Byte; size];
+        assert_eq!(
+            f2::fmi2SerializeFMUstate(f.0, s, bytes.as_mut_ptr(), size),
+            OK2
+        );
+        let mut s2: fmi2FMUstate = null_mut();
+        assert_eq!(
+            f2::fmi2DeSerializeFMUstate(g.0, bytes.as_ptr(), size, &mut s2),
+            OK2
+        );
+        assert_eq!(f2::fmi2SetFMUstate(g.0, s2), OK2);
+        assert_eq!(f2::fmi2FreeFMUstate(g.0, &mut s2), OK2);
+        assert_eq!(f2::fmi2FreeFMUstate(f.0, &mut s), OK2);
+    }
+    assert_eq!(injected(&g, t1, 50), first);
+    assert_ne!(first.last(), Some(&0.0f64.to_bits()));
+}
+
+#[test]
+fn a_saturating_test_signal_is_refused() {
+    let f = excited2();
+    assert_eq!(f.set(vr::EXC_AMPLITUDE, 0.4), OK2);
+    unsafe {
+        assert_eq!(f2::fmi2EnterInitializationMode(f.0), OK2);
+        assert_eq!(f2::fmi2ExitInitializationMode(f.0), ERR2);
+    }
+    // Under a raised limit it runs.
+    let g = excited2();
+    assert_eq!(g.set(vr::EXC_AMPLITUDE, 0.4), OK2);
+    assert_eq!(g.set(vr::CURRENT_LIMIT, 0.5), OK2);
+    g.init();
+    assert_eq!(g.step(0.0, 1e-4), OK2);
+    // A kind or axis out of range is refused at the set (the table's max).
+    let k = Fmu2::new();
+    assert_eq!(set_i32_2(&k, vr::EXC_KIND, 4), ERR2);
+    assert_eq!(set_i32_2(&k, vr::EXC_AXIS, 4), ERR2);
+    assert_eq!(set_i32_2(&k, vr::EXC_AXIS, 3), OK2);
+}
+
 #[test]
 fn invalid_parameter_fails_initialization() {
     let f = Fmu2::new();

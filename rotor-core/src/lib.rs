@@ -26,6 +26,7 @@ pub mod controller;
 pub mod correlation;
 pub mod discrete;
 pub mod error;
+pub mod excitation;
 pub mod fault;
 pub mod fe;
 pub mod linalg;

@@ -18,6 +18,8 @@ use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
+use crate::excitation::Generator;
+
 /// Page offsets [bytes] of the steppers' state vectors ([`PageBuf`]): apart
 /// from each other and from the start of the matrices (offset 0), so the
 /// vector stores and the matrix loads of a step never share a cache set at
@@ -475,6 +477,9 @@ pub struct SampledLoop {
     pub h: f64,
     /// Steps taken; time is `k h`, computed that way to avoid drift.
     pub k: u64,
+    /// Test current added to one axis' control current, as the controller
+    /// FMU's generator adds it ([`crate::excitation`]).
+    pub excitation: Option<Generator>,
 }
 
 impl SampledLoop {
@@ -490,24 +495,63 @@ impl SampledLoop {
             ordering,
             h,
             k: 0,
+            excitation: None,
         }
+    }
+
+    /// With a test current on one axis (none when the generator is off).
+    pub fn with_excitation(mut self, generator: Generator) -> SampledLoop {
+        self.excitation = generator.is_on().then_some(generator);
+        self
     }
 
     pub fn time(&self) -> f64 {
         self.k as f64 * self.h
     }
 
+    /// The generator's clock as the controller FMU keeps it: the start of
+    /// the last step plus `h` (which may differ from [`Self::time`] in the
+    /// last bit).
+    fn controller_clock(&self) -> f64 {
+        if self.k == 0 {
+            0.0
+        } else {
+            (self.k - 1) as f64 * self.h + self.h
+        }
+    }
+
+    /// The injected currents now [A] (`injected_<axis>`).
+    pub fn injected_a(&self) -> [f64; 4] {
+        let t = self.controller_clock();
+        std::array::from_fn(|axis| {
+            self.excitation
+                .as_ref()
+                .map_or(0.0, |g| g.on_axis_a(axis, t))
+        })
+    }
+
+    /// The coil control currents now [A]: the controller's plus the injected.
+    pub fn currents_a(&self) -> [f64; 4] {
+        let mut u = self.controller.currents_a();
+        if self.excitation.is_some() {
+            for (u, e) in u.iter_mut().zip(self.injected_a()) {
+                *u += e;
+            }
+        }
+        u
+    }
+
     pub fn step(&mut self) -> Result<()> {
         let t = self.time();
         match self.ordering {
             Ordering::GaussSeidel => {
-                self.plant.set_currents(self.controller.currents_a());
+                self.plant.set_currents(self.currents_a());
                 self.plant.step(t, self.h)?;
                 self.controller.set_input(self.plant.sensor_m());
                 self.controller.step(self.h)?;
             }
             Ordering::Jacobi => {
-                let u = self.controller.currents_a();
+                let u = self.currents_a();
                 let y = self.plant.sensor_m();
                 self.plant.set_currents(u);
                 self.controller.set_input(y);

@@ -108,10 +108,11 @@ def read_mcap(path):
 AXES = ["y1", "y4", "z1", "z4"]
 
 
-def fmpy_loop(h, steps, plant_params=None, controller_params=None, seed=1, record=("d2_y",), ordering="gauss-seidel"):
+def fmpy_loop(h, steps, plant_params=None, controller_params=None, seed=1, record=("d2_y",), ordering="gauss-seidel",
+              record_controller=()):
     """The closed loop as a plain Python master on fmpy (FMI 2): the same
     exchange as cosim, t_k = k * h. Returns times and the recorded plant
-    outputs (rows: t_0..t_steps)."""
+    outputs, then the recorded controller outputs (rows: t_0..t_steps)."""
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
@@ -135,8 +136,13 @@ def fmpy_loop(h, steps, plant_params=None, controller_params=None, seed=1, recor
     i_out = [vrs["controller"][f"current_{a}"].valueReference for a in AXES]
     i_in = [vrs["plant"][f"current_{a}"].valueReference for a in AXES]
     rec = [vrs["plant"][n].valueReference for n in record]
-    out = np.empty((steps + 1, len(rec)))
-    out[0] = plant.getReal(rec)
+    rec_c = [vrs["controller"][n].valueReference for n in record_controller]
+    out = np.empty((steps + 1, len(rec) + len(rec_c)))
+
+    def sample():
+        return list(plant.getReal(rec)) + (list(ctrl.getReal(rec_c)) if rec_c else [])
+
+    out[0] = sample()
     for k in range(steps):
         t = k * h
         if ordering == "gauss-seidel":
@@ -150,7 +156,7 @@ def fmpy_loop(h, steps, plant_params=None, controller_params=None, seed=1, recor
             ctrl.setReal(y_in, y)
             plant.doStep(t, h)
             ctrl.doStep(t, h)
-        out[k + 1] = plant.getReal(rec)
+        out[k + 1] = sample()
     for s in slaves.values():
         s.terminate()
         s.freeInstance()

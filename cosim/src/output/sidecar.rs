@@ -103,6 +103,7 @@ pub fn describe(
         "fault": fault,
         "faults": faults,
         "fault_error": fault_error,
+        "excitation": crate::excitation::describe(case),
         "columns": columns,
         "outputs": {
             "csv": case.format.csv().then(|| format!("{}.csv", case.name)),

@@ -30,6 +30,54 @@ pub struct Sidecar {
     pub ordering: Ordering,
     /// The faults the plant really had (empty: healthy).
     pub faults: Vec<TrueFault>,
+    /// The test current the controller injected (`excitation`), if any.
+    pub excitation: Option<TestSignal>,
+    /// The controller's coefficients and gains (`parameters.controller`),
+    /// when recorded: the model of a test is the loop that ran.
+    pub controller: Option<RecordedController>,
+}
+
+/// What a run's sidecar says was injected (cosim's `excitation`).
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+pub struct TestSignal {
+    /// Axis name: y1, y4, z1 or z4.
+    pub axis: String,
+    pub kind: String,
+    pub amplitude_a: f64,
+    pub band_hz: [f64; 2],
+    pub period_s: f64,
+    /// Periods at the start the loop needs to settle (not averaged).
+    pub settle_periods: u64,
+    /// The recorded injected current (`controller.injected_<axis>`).
+    pub input_signal: String,
+    /// A multisine's lines [Hz] (empty for a sweep or PRBS).
+    #[serde(default)]
+    pub lines_hz: Vec<f64>,
+}
+
+/// The controller FMU's transfer function and gains as run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecordedController {
+    pub denominator: [f64; 6],
+    pub numerator: [f64; 6],
+    pub sensor_gain_v_m: f64,
+    pub amplifier_gain_a_v: f64,
+}
+
+impl RecordedController {
+    fn from_json(m: &serde_json::Map<String, Value>) -> Option<RecordedController> {
+        let get = |k: &str| m.get(k).and_then(Value::as_f64);
+        let coef = |p: &str| -> Option<[f64; 6]> {
+            let v: Option<Vec<f64>> = (0..6).map(|k| get(&format!("{p}{k}"))).collect();
+            v?.try_into().ok()
+        };
+        Some(RecordedController {
+            denominator: coef("a")?,
+            numerator: coef("c")?,
+            sensor_gain_v_m: get("sensor_gain_v_m")?,
+            amplifier_gain_a_v: get("amplifier_gain_a_v")?,
+        })
+    }
 }
 
 impl Sidecar {
@@ -76,8 +124,21 @@ impl Sidecar {
                 .map_err(|e| format!("sidecar `scenario.ordering`: {e}"))?,
             None => Ordering::GaussSeidel,
         };
+        let excitation = match v.get("excitation") {
+            None | Some(Value::Null) => None,
+            Some(x) => Some(
+                serde_json::from_value(x.clone())
+                    .map_err(|e| format!("sidecar `excitation`: {e}"))?,
+            ),
+        };
+        let controller = match v.pointer("/parameters/controller") {
+            Some(Value::Object(m)) => RecordedController::from_json(m),
+            _ => None,
+        };
         Ok(Sidecar {
             ordering,
+            excitation,
+            controller,
             name: v.get("name").and_then(Value::as_str).map(String::from),
             complete: v.get("complete").and_then(Value::as_bool),
             seed: v.get("seed").and_then(Value::as_u64),

@@ -1,10 +1,12 @@
 //! Analyses as verbs, the way a rotordynamics engineer asks for them:
 //! modes at a speed and their shapes, a Campbell diagram with critical
 //! speeds, the unbalance response, the AMB as an equivalent bearing, and the
-//! closed loop's stability (its margins are in [`crate::margins`]).
+//! closed loop's stability (its margins are in [`crate::margins`]), and the
+//! frequency responses an excitation test measures.
 
 pub mod critical_speed;
 pub mod equivalent_bearing;
+pub mod injection;
 pub mod modal;
 pub mod response;
 pub mod rotor_modes;

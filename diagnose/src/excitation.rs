@@ -1,0 +1,204 @@
+//! Frequency responses measured in excitation tests (ISO 14839-3): the
+//! runs in which the controller injected a test current, read back, their
+//! FRFs estimated ([`crate::frf`]) on the lines the test signal excited, and
+//! the model's response of the same sampled loop beside them.
+
+use nalgebra::Complex;
+use rotor_core::analysis::injection::injection_loop;
+use rotor_core::controller::{ControllerSpec, AXES};
+use rotor_core::{Model, RotorAmbSystem, RotorSpec};
+
+use crate::data::sidecar::TestSignal;
+use crate::data::{ReadOptions, Run};
+use crate::error::{Error, Result};
+use crate::frf::{estimate, FrfEstimate, FrfOptions, Window};
+
+/// How a record is cut for the estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segmenting {
+    /// Segment length [s]: the test signal's period for a periodic signal.
+    pub segment_s: Option<f64>,
+    /// Transient skipped at the start [s].
+    pub skip_s: Option<f64>,
+    pub confidence: f64,
+}
+
+/// One FRF measured in one run.
+#[derive(Debug, Clone)]
+pub struct Measured {
+    pub run: String,
+    pub input: String,
+    pub output: String,
+    pub estimate: FrfEstimate,
+    /// Bins to report: the lines of the test signal (every bin with input
+    /// power for a sweep or PRBS, every bin in the band for noise).
+    pub bins: Vec<usize>,
+    /// Sampling interval of the record [s].
+    pub dt_s: f64,
+    pub window: Window,
+    /// The test signal, from the sidecar.
+    pub test: Option<TestSignal>,
+}
+
+impl Measured {
+    pub fn freq_hz(&self) -> Vec<f64> {
+        self.bins
+            .iter()
+            .map(|&k| self.estimate.freq_hz[k])
+            .collect()
+    }
+}
+
+/// The test signal of a run, or an error saying the run has none.
+pub fn test_signal(run: &Run) -> Result<&TestSignal> {
+    run.sidecar
+        .as_ref()
+        .and_then(|s| s.excitation.as_ref())
+        .ok_or_else(|| {
+            Error::data(
+                &run.path,
+                "no test signal: the sidecar has no `excitation` (run a scenario with an excitation table, e.g. scenarios/sensitivity.toml)",
+            )
+        })
+}
+
+/// Reads `input` and `output` of `run` and estimates `H = output / input`.
+/// With a test signal in the sidecar the segments are its periods (no
+/// window), after its settling periods; otherwise `segmenting` must give
+/// the segment length and the estimate uses a Hann window.
+pub fn measure(
+    run: &Run,
+    read: &ReadOptions,
+    input: &str,
+    output: &str,
+    segmenting: Segmenting,
+) -> Result<Measured> {
+    let test = run.sidecar.as_ref().and_then(|s| s.excitation.clone());
+    let signals = [input.to_string(), output.to_string()];
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    let axis = run.read(read, &signals, &mut |row| {
+        x.push(row.values[0]);
+        y.push(row.values[1]);
+        Ok(())
+    })?;
+    let dt = axis.dt;
+    let (segment_s, window, default_skip) = match (&test, segmenting.segment_s) {
+        (_, Some(s)) => (
+            s,
+            if test.is_some() { Window::Rectangular } else { Window::Hann },
+            test.as_ref()
+                .map_or(0.0, |t| t.settle_periods as f64 * t.period_s),
+        ),
+        (Some(t), None) => (t.period_s, Window::Rectangular, t.settle_periods as f64 * t.period_s),
+        (None, None) => {
+            return Err(Error::data(
+                &run.path,
+                "no test signal in the sidecar: give --segment SECONDS (Welch segments, Hann window) to estimate from broadband excitation",
+            ))
+        }
+    };
+    let skip_s = segmenting.skip_s.unwrap_or(default_skip);
+    let samples = segment_s / dt;
+    let segment = samples.round();
+    if !(segment >= 4.0 && (samples - segment).abs() < 1e-6 * samples) {
+        return Err(Error::data(
+            &run.path,
+            format!(
+                "segment {segment_s} s is not a whole number (>= 4) of samples of dt = {dt:e} s"
+            ),
+        ));
+    }
+    let opts = FrfOptions {
+        segment_samples: segment as usize,
+        skip_samples: (skip_s / dt).round() as usize,
+        window,
+        confidence: segmenting.confidence,
+    };
+    let estimate = estimate(&x, &y, dt, &opts)
+        .map_err(|e| Error::data(&run.path, format!("FRF {output} / {input}: {e}")))?;
+    let bins = match &test {
+        Some(t) if !t.lines_hz.is_empty() => t
+            .lines_hz
+            .iter()
+            .map(|f| (f * segment_s).round() as usize)
+            .filter(|&k| k >= 1 && k < estimate.freq_hz.len())
+            .collect(),
+        Some(t) => (1..estimate.freq_hz.len())
+            .filter(|&k| {
+                let f = estimate.freq_hz[k];
+                f >= t.band_hz[0] && f <= t.band_hz[1]
+            })
+            .collect(),
+        None => (1..estimate.freq_hz.len()).collect(),
+    };
+    Ok(Measured {
+        run: run.name.clone(),
+        input: input.to_string(),
+        output: output.to_string(),
+        estimate,
+        bins,
+        dt_s: dt,
+        window,
+        test,
+    })
+}
+
+/// The axis an injected-current signal name belongs to (`injected_<axis>`,
+/// with any prefix).
+pub fn injected_axis(name: &str) -> Option<usize> {
+    let bare = name.rsplit('.').next().unwrap_or(name);
+    let axis = bare.strip_prefix("injected_")?;
+    AXES.iter().position(|a| *a == axis)
+}
+
+/// The rotor and controller that ran: the sidecar's plant (its faults too)
+/// and its controller coefficients and gains.
+pub fn system_of(run: &Run) -> Result<RotorAmbSystem> {
+    let side = run
+        .sidecar
+        .as_ref()
+        .ok_or_else(|| Error::data(&run.path, "no sidecar: the model of the run is unknown"))?;
+    let mut spec: RotorSpec = side.plant.clone().ok_or_else(|| {
+        Error::data(
+            &run.path,
+            "the sidecar has no `parameters.plant`: the model of the run is unknown",
+        )
+    })?;
+    if let Some(c) = side.controller {
+        spec.controller = ControllerSpec {
+            numerator: Some(c.numerator),
+            denominator: Some(c.denominator),
+            design: None,
+        };
+        spec.amb.sensor_gain_v_m = c.sensor_gain_v_m;
+        spec.amb.amplifier_gain_a_v = c.amplifier_gain_a_v;
+    }
+    RotorAmbSystem::from_spec(&spec)
+        .map_err(|e| Error::data(&run.path, format!("the run's model: {e}")))
+}
+
+/// The model's `output / injected` of the run's sampled loop at `freq_hz`,
+/// for an input that is an injected current (else `None`).
+pub fn model_response(
+    run: &Run,
+    sys: &RotorAmbSystem,
+    m: &Measured,
+    freq_hz: &[f64],
+) -> Result<Option<Vec<Complex<f64>>>> {
+    let Some(axis) = injected_axis(&m.input) else {
+        return Ok(None);
+    };
+    let side = run.sidecar.as_ref().expect("system_of needs the sidecar");
+    let h = side.step_s.ok_or_else(|| {
+        Error::data(
+            &run.path,
+            "the sidecar has no `scenario.step_s`: the sampled loop is unknown",
+        )
+    })?;
+    let plant = sys.plant(Model::Full, sys.spec.operation.speed_rad_s)?;
+    let out = m.output.rsplit('.').next().unwrap_or(&m.output).to_string();
+    let lp = injection_loop(&plant, &sys.controller(), side.ordering, h, axis, &[out])
+        .map_err(|e| Error::data(&run.path, format!("model of {}: {e}", m.output)))?;
+    let r = lp.response(freq_hz)?;
+    Ok(Some(r.row(0).iter().copied().collect()))
+}

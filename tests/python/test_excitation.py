@@ -1,0 +1,120 @@
+"""The AMB as exciter (issue 13): the controller FMU's test signal through a
+third-party master, the ISO 14839-3 sensitivity test through cosim and
+`diagnose sensitivity`, the measured FRFs against the model, and bad input.
+
+References: the continuous loop's sensitivity peak of `diagnose controller`
+(a Hessenberg frequency response of the broken loop, a code path the
+measurement does not use), numpy's FFT on fmpy's samples.
+"""
+
+import json
+import pathlib
+
+import numpy as np
+import pytest
+
+import _cosim
+from diagnose_bin import diagnose, diagnose_json
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def model_peak(axis="y1"):
+    """The continuous loop's sensitivity peak and its frequency at the running speed."""
+    report = diagnose_json("controller")
+    at_speed = [m for m in report["margins"] if m["speed_rad_s"] == 315.0][0]
+    a = [x for x in at_speed["axes"] if x["axis"] == axis][0]
+    return a["sensitivity_peak"], a["sensitivity_peak_hz"]
+
+
+def test_fmpy_measures_the_sensitivity_peak_of_the_model():
+    # Noise-free loop on fmpy with the generator on y4: a multisine of every
+    # 5 Hz harmonic from 150 to 280 Hz around the peak, 1.6 s to settle
+    # (slowest pole -6.6 1/s), then one period of 0.2 s. Gauss-Seidel at
+    # h = 1e-4: the sampled loop is within 0.2 % of the continuous one there.
+    h, period, settle = 1e-4, 0.2, 1.6
+    n_period = round(period / h)
+    steps = round(settle / h) + n_period
+    ctrl = {"excitation_kind": 1, "excitation_axis": 1, "excitation_amplitude_a": 0.05,
+            "excitation_f_min_hz": 150.0, "excitation_f_max_hz": 280.0, "excitation_period_s": period,
+            "excitation_lines": 200, "excitation_seed": 5}
+    plant = {"noise_intensity_n2_s": 0.0, "sensor_noise_m2_s": 0.0}
+    t, out = _cosim.fmpy_loop(h, steps, plant_params=plant, controller_params=ctrl, record=("current_y4", "current_y1"),
+                              record_controller=("injected_y4", "injected_y1"))
+    i_y4, i_y1, e_y4, e_y1 = out[-n_period:].T
+    assert np.all(e_y1 == 0.0) and np.abs(e_y4).max() <= 0.05 * 1.01
+    assert np.abs(e_y4).max() > 0.045
+    E, I = np.fft.rfft(e_y4), np.fft.rfft(i_y4)
+    k = np.arange(round(150 * period), round(280 * period) + 1)
+    # Power on the lines only.
+    off = np.setdiff1d(np.arange(1, len(E)), k)
+    assert np.abs(E[off]).max() < 1e-9 * np.abs(E[k]).min()
+    s = np.abs(I[k] / E[k])
+    peak, peak_hz = model_peak("y4")
+    j = int(np.argmax(s))
+    print(f"fmpy: |S| peak {s[j]:.5f} at {k[j] / period} Hz; model {peak:.5f} at {peak_hz:.2f} Hz")
+    assert abs(s[j] / peak - 1) < 0.005
+    assert abs(k[j] / period - peak_hz) <= 5.0
+
+
+@pytest.fixture(scope="module")
+def iso_test(tmp_path_factory):
+    """scenarios/sensitivity.toml as shipped: four 20 s multisine tests."""
+    out = tmp_path_factory.mktemp("sensitivity")
+    _cosim.run("run", ROOT / "scenarios" / "sensitivity.toml", "--out", out)
+    return out
+
+
+def test_iso_test_grades_each_axis_within_two_percent_of_the_model(iso_test):
+    peak, _ = model_peak()
+    graded = diagnose_json("sensitivity", str(iso_test))["axes"]
+    assert sorted(a["axis"] for a in graded) == ["y1", "y4", "z1", "z4"]
+    for a in graded:
+        print(f"{a['axis']}: measured {a['peak']:.4f} ({a['peak_low']:.4f}..{a['peak_high']:.4f}) at "
+              f"{a['peak_frequency_hz']} Hz, model {a['model_peak']:.4f}, sampled {a['model_peak_sampled']:.4f}, "
+              f"model in CI on {a['model_inside_ci']}/{a['lines']} lines")
+        assert a["model_peak"] == pytest.approx(peak, rel=1e-12)
+        assert abs(a["peak"] / peak - 1) < 0.02
+        assert a["zone"] == "A" and a["model_zone"] == "A"
+        assert a["peak_low"] <= a["model_peak_on_lines"] <= a["peak_high"] * 1.01
+        # The 95 % circles hold the model on about 95 % of the lines.
+        assert a["model_inside_ci"] >= 0.85 * a["lines"]
+
+
+def test_measured_frfs_equal_the_model_within_their_confidence(iso_test):
+    inside = lines = 0
+    for axis in ["y1", "y4", "z1", "z4"]:
+        run = iso_test / f"sensitivity-{axis}.csv"
+        for out in [f"bearing_{axis}", f"current_{axis}"]:
+            r = diagnose_json("frf", str(run), "--input", f"controller.injected_{axis}", "--output", out)["runs"][0]
+            assert r["n_averages"] == 19 and r["window"] == "rectangular"
+            assert len(r["lines"]) == 40
+            inside += r["model_inside_ci"]["inside"]
+            lines += r["model_inside_ci"]["lines"]
+    print(f"model inside the measured 95 % circle on {inside} of {lines} lines")
+    assert 0.88 * lines <= inside <= lines
+
+
+def test_frf_plot_and_sensitivity_plot_are_written(iso_test, tmp_path):
+    run = iso_test / "sensitivity-y1.csv"
+    diagnose("frf", str(run), "--input", "controller.injected_y1", "--output", "bearing_y1", "--plot", str(tmp_path / "frf.svg"))
+    diagnose("sensitivity", str(iso_test), "--plot", str(tmp_path / "s.svg"))
+    for f in ["frf.svg", "s.svg"]:
+        text = (tmp_path / f).read_text()
+        assert text.startswith("<svg") and "<circle" in text
+
+
+def test_bad_requests_name_the_problem(iso_test, tmp_path):
+    run = iso_test / "sensitivity-y1.csv"
+    r = diagnose("frf", str(run), "--input", "controller.injected_y1", "--output", "d2_y", check=False)
+    assert r.returncode == 2 and "d2_y" in r.stderr and "panicked" not in r.stderr
+    r = diagnose("frf", str(run), "--input", "controller.injected_y1", "--output", "bearing_y1", "--segment", "0.3333", check=False)
+    assert r.returncode == 2 and "not a whole number" in r.stderr
+    # A passive run has no test signal.
+    passive = _cosim.scenario(tmp_path / "p.toml", duration_s=1.0, format="csv", record=["bearing_*", "current_*"])
+    _cosim.run("run", passive, "--out", tmp_path / "p")
+    r = diagnose("sensitivity", str(next((tmp_path / "p").glob("*.csv"))), check=False)
+    assert r.returncode == 2 and "no test signal" in r.stderr
+    side = json.loads((iso_test / "sensitivity-y1.json").read_text())
+    assert side["excitation"]["injection_point"].startswith("controller output")
+    assert side["excitation"]["input_signal"] == "controller.injected_y1"
