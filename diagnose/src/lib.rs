@@ -24,6 +24,7 @@ pub mod error;
 pub mod excitation;
 pub mod features;
 pub mod frf;
+pub mod frf_locate;
 pub mod model;
 pub mod nn;
 pub mod npy;
@@ -76,6 +77,8 @@ pub enum Command {
     Frf(commands::frf::Args),
     /// ISO 14839-3 test from excitation runs: measured sensitivity peak and zone per axis beside the model's.
     Sensitivity(commands::sensitivity::Args),
+    /// Locate a fault from excitation tests: the measured FRF change against healthy excited runs, fitted by the model's candidate faults.
+    FrfLocate(commands::frf_locate::Args),
     /// Fit the rotor model to healthy runs (stiffness, masses, AMB constant, damping, noise); write the calibrated rotor file.
     Calibrate(commands::calibrate::Args),
     /// Train the networks A1..A4 (Table 3) on healthy runs; write the model with its detection thresholds.
@@ -99,6 +102,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
         Command::Correlate(a) => commands::correlate::run(&a, out),
         Command::Frf(a) => commands::frf::run(&a, out),
         Command::Sensitivity(a) => commands::sensitivity::run(&a, out),
+        Command::FrfLocate(a) => commands::frf_locate::run(&a, out),
         Command::Calibrate(a) => commands::calibrate::run(&a, out),
         Command::Train(a) => commands::train::run(&a, out),
         Command::Detect(a) => commands::detect::run(&a, out),

@@ -219,8 +219,44 @@ pub struct Bank {
     pub ridge: f64,
 }
 
+/// `rotor` with `suspect` at `severity` (xi of a shaft zone of `length` m,
+/// or the bearing's factor; `None`: the candidate's). Shared by the
+/// correlation bank and the frequency-response bank (`crate::frf_locate`).
+pub fn faulty_rotor(
+    rotor: &RotorSpec,
+    suspect: &Suspect,
+    severity: Option<f64>,
+    length_m: Option<f64>,
+) -> RotorSpec {
+    let mut s = rotor.clone();
+    match *suspect {
+        Suspect::Shaft { segment, centre_m } => {
+            let xi = severity.unwrap_or(CANDIDATE_XI);
+            let length = length_m.unwrap_or(CANDIDATE_LENGTH_M);
+            let (l, r) = segment_span(&s, segment);
+            // The paper's three places exactly as the paper places them.
+            let paper = FaultPosition::ALL.into_iter().find(|p| {
+                (p.zone_start(l, r, length) + 0.5 * length - centre_m).abs()
+                    <= 1e-12 * s.shaft.length_m
+            });
+            s.fault = Some(match paper {
+                Some(p) => ShaftFault::paper(segment, p, length, xi),
+                None => ShaftFault::at_start(centre_m - 0.5 * length, length, xi),
+            });
+        }
+        Suspect::Bearing { axis, component } => {
+            let f = severity.unwrap_or(component.candidate_factor());
+            s.amb_fault = Some(match component {
+                Component::Actuator => AmbFault::actuator(axis, f),
+                Component::Probe => AmbFault::probe(axis, f),
+            });
+        }
+    }
+    s
+}
+
 /// The centres of the shaft candidates of `segment` [m].
-fn shaft_grid(rotor: &RotorSpec, segment: Segment) -> Vec<f64> {
+pub fn shaft_grid(rotor: &RotorSpec, segment: Segment) -> Vec<f64> {
     let (l, r) = segment_span(rotor, segment);
     let (a, b) = (l + 0.5 * CANDIDATE_LENGTH_M, r - 0.5 * CANDIDATE_LENGTH_M);
     (0..SHAFT_GRID)
@@ -298,39 +334,14 @@ impl Bank {
         self.healthy.len()
     }
 
-    /// The rotor with `suspect` at `severity` (xi of a shaft zone of
-    /// `length` m, or the bearing's factor; `None`: the candidate's).
+    /// The bank's rotor with `suspect` ([`faulty_rotor`]).
     pub fn faulty_rotor(
         &self,
         suspect: &Suspect,
         severity: Option<f64>,
         length_m: Option<f64>,
     ) -> RotorSpec {
-        let mut s = self.rotor.clone();
-        match *suspect {
-            Suspect::Shaft { segment, centre_m } => {
-                let xi = severity.unwrap_or(CANDIDATE_XI);
-                let length = length_m.unwrap_or(CANDIDATE_LENGTH_M);
-                let (l, r) = segment_span(&s, segment);
-                // The paper's three places exactly as the paper places them.
-                let paper = FaultPosition::ALL.into_iter().find(|p| {
-                    (p.zone_start(l, r, length) + 0.5 * length - centre_m).abs()
-                        <= 1e-12 * s.shaft.length_m
-                });
-                s.fault = Some(match paper {
-                    Some(p) => ShaftFault::paper(segment, p, length, xi),
-                    None => ShaftFault::at_start(centre_m - 0.5 * length, length, xi),
-                });
-            }
-            Suspect::Bearing { axis, component } => {
-                let f = severity.unwrap_or(component.candidate_factor());
-                s.amb_fault = Some(match component {
-                    Component::Actuator => AmbFault::actuator(axis, f),
-                    Component::Probe => AmbFault::probe(axis, f),
-                });
-            }
-        }
-        s
+        faulty_rotor(&self.rotor, suspect, severity, length_m)
     }
 
     /// The oracle's change of the model vector for `suspect` (see [`Self::faulty_rotor`]).

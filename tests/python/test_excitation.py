@@ -118,3 +118,32 @@ def test_bad_requests_name_the_problem(iso_test, tmp_path):
     side = json.loads((iso_test / "sensitivity-y1.json").read_text())
     assert side["excitation"]["injection_point"].startswith("controller output")
     assert side["excitation"]["input_signal"] == "controller.injected_y1"
+
+
+def test_frf_location_on_the_shipped_excited_cases(tmp_path):
+    # A subset of scenarios/excited.toml (plant mesh 4 per segment, the
+    # model bank's 3; the shipped rotor file as the model): two healthy
+    # baselines, the healthy test, a weak y1 actuator (force factor 0.9)
+    # and the paper's s3 fault near d3 (xi 0.7).
+    out = tmp_path / "excited"
+    only = ["excited-healthy-1", "excited-healthy-2", "excited-healthy-test", "excited-amb-y1-actuator",
+            "excited-s3-near-left"]
+    _cosim.run("run", ROOT / "scenarios" / "excited.toml", "--out", out, *[a for n in only for a in ("--only", n)])
+    runs = json.loads(diagnose("frf-locate", "--json", "--baseline", str(out / "excited-healthy-1.csv"),
+                               str(out / "excited-healthy-2.csv"), "--", str(out / "excited-healthy-test.csv"),
+                               str(out / "excited-amb-y1-actuator.csv"),
+                               str(out / "excited-s3-near-left.csv")).stdout)["runs"]
+    healthy, actuator, shaft = (r["fit"] for r in runs)
+    for r in runs:
+        print(r["verdict"], "| truth:", r["truth"], "| delta J", round(r["fit"]["delta_j"], 1))
+    assert not healthy["detected"]
+    assert actuator["detected"] and actuator["suspect"] == {"kind": "bearing", "axis": "y1", "component": "actuator"}
+    assert abs(actuator["severity"] - 0.9) < 0.02
+    side = json.loads((out / "excited-s3-near-left.json").read_text())
+    assert shaft["detected"] and shaft["suspect"]["segment"] == "s3"
+    assert abs(shaft["suspect"]["centre_m"] - side["fault"]["centre_m"]) <= 0.025
+    assert abs(shaft["severity"] - 0.7) < 0.05
+    # A baseline that is not a record is refused with exit code 2.
+    r = diagnose("frf-locate", "--baseline", str(out / "excited-healthy-1.csv"),
+                 str(ROOT / "scenarios" / "excited.toml"), "--", str(out / "excited-healthy-test.csv"), check=False)
+    assert r.returncode == 2 and "panicked" not in r.stderr

@@ -206,8 +206,14 @@ def test_model_description_declares_the_interface(v):
     assert md.coSimulation.canGetAndSetFMUstate
     assert md.coSimulation.canSerializeFMUstate
     assert not md.coSimulation.needsExecutionTool
-    # No direct feedthrough: no output depends on an input.
-    assert all(len(o.dependencies) == 0 for o in md.outputs)
+    # No direct feedthrough from the displacements: only the test-current
+    # inputs reach outputs, each its own axis' current and injected current.
+    for o in md.outputs:
+        axis = o.variable.name.split("_")[-1]
+        if o.variable.name.startswith(("current_", "injected_")):
+            assert [d.name for d in o.dependencies] == [f"excitation_{axis}"], o.variable.name
+        else:
+            assert len(o.dependencies) == 0, o.variable.name
 
 
 # ---------------------------------------------------------------- numerics
@@ -369,3 +375,258 @@ def test_two_instances_in_one_process_are_independent(version, unzipped):
     assert b.get(["current_y1"])[0] == 0.0
     a.free()
     b.free()
+
+
+# ---------------------------------------------------------------- test-signal generator (excitation)
+#
+# The generator checked from the outside: numpy's FFT of what the FMU reports
+# (lines on harmonics of 1/period in the band only, the peak), the injected
+# current on one axis and nowhere else, the FMU state, the limit check and the
+# direct feedthrough of the `excitation_<axis>` inputs.
+
+H_EXC = 1e-4
+# Multisine on z1, 0.05 A, 10-800 Hz, period 0.1 s (1000 steps), at most 40 lines.
+MULTISINE_Z1 = {
+    "excitation_kind": 1,
+    "excitation_axis": 2,
+    "excitation_amplitude_a": 0.05,
+    "excitation_f_min_hz": 10.0,
+    "excitation_f_max_hz": 800.0,
+    "excitation_period_s": 0.1,
+    "excitation_lines": 40,
+    "excitation_seed": 3,
+}
+INJECTED = [f"injected_{a}" for a in AXES]
+CURRENTS = [f"current_{a}" for a in AXES]
+STATES = [f"x_{a}_{k}" for a in AXES for k in range(1, 7)]
+
+
+def set_typed(ctrl, params):
+    """Sets parameters of any type: Integer (FMI 2), Int32 / UInt64 (FMI 3) or Real / Float64."""
+    types = {v.name: v.type for v in ctrl.md.modelVariables}
+    for name, value in params.items():
+        vr = [ctrl.vr[name]]
+        ty = types[name]
+        if ty in ("Real", "Float64"):
+            ctrl.set([name], [float(value)])
+        elif ty in ("Integer", "Int32"):
+            (ctrl.fmu.setInteger if ctrl.version == "fmi2" else ctrl.fmu.setInt32)(vr, [int(value)])
+        elif ty == "UInt64":
+            ctrl.fmu.setUInt64(vr, [int(value)])
+        else:
+            raise AssertionError(f"{name}: unexpected type {ty}")
+
+
+def get_int(ctrl, name):
+    vr = [ctrl.vr[name]]
+    if ctrl.version == "fmi2":
+        return ctrl.fmu.getInteger(vr)[0]
+    ty = {v.name: v.type for v in ctrl.md.modelVariables}[name]
+    return (ctrl.fmu.getUInt64 if ty == "UInt64" else ctrl.fmu.getInt32)(vr)[0]
+
+
+def init_typed(ctrl, params=None):
+    """Controller.init with parameters of any type."""
+    if ctrl.version == "fmi2":
+        ctrl.fmu.setupExperiment(startTime=0.0)
+        ctrl.fmu.enterInitializationMode()
+    else:
+        ctrl.fmu.enterInitializationMode(startTime=0.0)
+    set_typed(ctrl, params or {})
+    ctrl.fmu.exitInitializationMode()
+
+
+def displacements(n, h=H_EXC):
+    """Four different bearing displacement signals [m] at t_k = k h."""
+    t = np.arange(n) * h
+    return np.stack([1e-5 * np.sin(2 * np.pi * 80 * t), -2e-5 * np.sin(2 * np.pi * 300 * t + 0.3),
+                     3e-6 * np.sin(2 * np.pi * 17 * t), 2e-6 * np.sign(np.sin(2 * np.pi * 40 * t))], axis=1)
+
+
+def drive(ctrl, k0, k1, u=None, names=CURRENTS + INJECTED + STATES, h=H_EXC):
+    """Steps k0..k1-1 at t_k = k h (displacements u[k], else zero); the outputs after each step."""
+    inputs = [f"bearing_{a}" for a in AXES]
+    out = []
+    for k in range(k0, k1):
+        if u is not None:
+            ctrl.set(inputs, u[k])
+        ctrl.step(k * h, h)
+        out.append(ctrl.get(names))
+    return np.array(out)
+
+
+def test_generator_puts_the_multisine_on_its_lines_on_z1_only(version, unzipped):
+    period = MULTISINE_Z1["excitation_period_s"]
+    n = round(period / H_EXC)
+    on = Controller(version, unzipped[version], name="on")
+    init_typed(on, MULTISINE_Z1)
+    assert get_int(on, "excitation_seed") == 3 and get_int(on, "excitation_axis") == 2
+    off = Controller(version, unzipped[version], name="off")
+    off.init()
+    # Two periods from t = 0, zero displacements; the second period is analysed.
+    a = drive(on, 0, 2 * n)
+    b = drive(off, 0, 2 * n)
+    cur, inj, states = a[:, :4], a[:, 4:8], a[:, 8:]
+    # Only z1 is excited; the test current does not reach the controller states.
+    for i, axis in enumerate(AXES):
+        if axis != "z1":
+            assert np.all(inj[:, i] == 0.0) and np.all(cur[:, i] == 0.0), axis
+    assert np.all(states == 0.0)
+    # current - injected is the current without the generator, bit for bit.
+    diff = cur[:, 2] - inj[:, 2]
+    assert np.array_equal(diff.view(np.uint64), b[:, 2].view(np.uint64))
+    # The signal is periodic with the period (samples at t = (k+1) h).
+    x = inj[n:, 2]
+    assert np.max(np.abs(inj[:n, 2] - x)) <= 1e-12 * 0.05
+    X = np.abs(np.fft.rfft(x)) / n  # bin j is j / period = 10 j Hz
+    band = np.arange(1, 81)  # harmonics of 10 Hz in [10, 800] Hz
+    strong = np.flatnonzero(X > 1e-6 * X.max())
+    weakest = X[strong].min()
+    off_line = np.setdiff1d(np.arange(len(X)), strong)
+    worst = X[off_line].max(initial=0.0)
+    print(f"{version}: {len(strong)} lines {strong[0] * 10}-{strong[-1] * 10} Hz, weakest {weakest:.3e} A, "
+          f"largest off-line bin {worst:.3e} A ({worst / weakest:.2e} of the weakest), peak {np.abs(x).max():.6f} A")
+    assert set(strong) <= set(band), strong
+    assert strong[0] == 1 and strong[-1] == 80, strong  # the band edges are lines
+    assert 10 <= len(strong) <= 40
+    assert worst < 1e-9 * weakest
+    # Equal amplitude on every line (a flat multisine).
+    assert X[strong].max() / weakest < 1 + 1e-9
+    peak = np.abs(x).max()
+    assert abs(peak / 0.05 - 1) < 0.01, peak
+    on.free()
+    off.free()
+
+
+def test_generator_adds_to_the_control_current_without_touching_the_loop(version, unzipped):
+    # With displacements in: the states are those of the instance without the
+    # generator, and current = (current without it) + injected, one rounding.
+    n = 600
+    u = displacements(n)
+    on = Controller(version, unzipped[version], name="on")
+    init_typed(on, MULTISINE_Z1)
+    off = Controller(version, unzipped[version], name="off")
+    off.init()
+    a, b = drive(on, 0, n, u), drive(off, 0, n, u)
+    assert np.array_equal(a[:, 8:].view(np.uint64), b[:, 8:].view(np.uint64))
+    assert np.all(b[:, 4:8] == 0.0)
+    assert np.any(b[:, 2] != 0.0) and np.any(a[:, 6] != 0.0)
+    want = b[:, :4] + a[:, 4:8]
+    assert np.array_equal(a[:, :4].view(np.uint64), want.view(np.uint64))
+    on.free()
+    off.free()
+
+
+def test_state_with_the_generator_on_is_restored_bit_for_bit(version, unzipped):
+    n0, n1 = 730, 1500  # saved mid-period (the period is 1000 steps)
+    u = displacements(n1)
+    a = Controller(version, unzipped[version], name="a")
+    init_typed(a, MULTISINE_Z1)
+    drive(a, 0, n0, u)
+    at_save = a.get(CURRENTS + INJECTED)
+    assert at_save[6] != 0.0
+    if version == "fmi2":
+        state = a.fmu.getFMUstate()
+        blob = a.fmu.serializeFMUstate(state)
+    else:
+        state = a.fmu.getFMUState()
+        blob = a.fmu.serializeFMUState(state)
+    first = drive(a, n0, n1, u)
+    if version == "fmi2":
+        a.fmu.setFMUstate(state)
+    else:
+        a.fmu.setFMUState(state)
+    assert np.array_equal(a.get(CURRENTS + INJECTED).view(np.uint64), at_save.view(np.uint64))
+    second = drive(a, n0, n1, u)
+    assert np.array_equal(first.view(np.uint64), second.view(np.uint64))
+
+    # Restored into an instance initialised with the generator off: the
+    # generator's settings and clock come with the state.
+    b = Controller(version, unzipped[version], name="b")
+    b.init()
+    if version == "fmi2":
+        restored = b.fmu.deSerializeFMUstate(bytes(blob))
+        b.fmu.setFMUstate(restored)
+        b.fmu.freeFMUstate(restored)
+        a.fmu.freeFMUstate(state)
+    else:
+        restored = b.fmu.deserializeFMUState(bytes(blob))
+        b.fmu.setFMUState(restored)
+        b.fmu.freeFMUState(restored)
+        a.fmu.freeFMUState(state)
+    assert get_int(b, "excitation_kind") == 1 and get_int(b, "excitation_seed") == 3
+    assert np.array_equal(b.get(CURRENTS + INJECTED).view(np.uint64), at_save.view(np.uint64))
+    third = drive(b, n0, n1, u)
+    assert np.array_equal(first.view(np.uint64), third.view(np.uint64))
+    assert np.any(third[:, 6] != 0.0)
+    a.free()
+    b.free()
+
+
+def test_amplitude_above_the_current_limit_is_refused_and_named(version, unzipped):
+    messages = []
+    ctrl = Controller(version, unzipped[version], logger=lambda s, c, m: messages.append((s, c, m)))
+    with pytest.raises(Exception):
+        init_typed(ctrl, dict(MULTISINE_Z1, excitation_amplitude_a=0.4))
+    ctrl.fmu.freeInstance()
+    errors = [m for s, c, m in messages if c == "logStatusError"]
+    print(f"{version}: {errors}")
+    assert any("excitation_amplitude_a" in m and "current_limit_a" in m for m in errors), messages
+    assert any("0.4" in m and "0.307" in m for m in errors), messages
+    # Below the default limit (0.307 A), and 0.4 A under a raised limit, are accepted.
+    for params in (dict(MULTISINE_Z1, excitation_amplitude_a=0.3),
+                   dict(MULTISINE_Z1, excitation_amplitude_a=0.4, current_limit_a=0.5)):
+        ok = Controller(version, unzipped[version], name="ok")
+        init_typed(ok, params)
+        peak = np.abs(drive(ok, 0, 1000, names=["injected_z1"])).max()
+        assert abs(peak / params["excitation_amplitude_a"] - 1) < 0.01
+        ok.free()
+
+
+def test_excitation_inputs_pass_straight_to_the_currents(version, unzipped):
+    md = read_model_description(fmu_path(version))
+    deps = {o.variable.name: sorted(d.name for d in o.dependencies) for o in md.outputs}
+    for axis in AXES:
+        assert deps[f"current_{axis}"] == [f"excitation_{axis}"]
+        assert deps[f"injected_{axis}"] == [f"excitation_{axis}"]
+    assert all(deps[s] == [] for s in STATES)
+
+    u = displacements(301)
+    ctrl = Controller(version, unzipped[version])
+    ctrl.init()
+    # Right after initialization (zero state) and mid-run, with no doStep in between.
+    for k0, k1 in ((0, 0), (0, 300)):
+        drive(ctrl, k0, k1, u)
+        for i, axis in enumerate(AXES):
+            before = ctrl.get(CURRENTS + INJECTED)
+            v = 0.01 * (i + 1) + 1e-3 / 3
+            ctrl.set([f"excitation_{axis}"], [v])
+            after = ctrl.get(CURRENTS + INJECTED)
+            assert after[4 + i] == v
+            assert after[i] == before[i] + v, (axis, after[i], before[i] + v)
+            others = [j for j in range(4) if j != i]
+            assert np.array_equal(after[others], before[others])
+            assert np.array_equal(after[[4 + j for j in others]], before[[4 + j for j in others]])
+            ctrl.set([f"excitation_{axis}"], [0.0])
+            assert np.array_equal(ctrl.get(CURRENTS + INJECTED), before)
+    # Held over a step like any input, and kept out of the controller states:
+    # the next step's states are those of an instance without it.
+    ref = Controller(version, unzipped[version], name="ref")
+    ref.init()
+    drive(ref, 0, 300, u)
+    ctrl.set(["excitation_y4"], [0.02])
+    a, b = drive(ctrl, 300, 301, u), drive(ref, 300, 301, u)
+    ctrl.free()
+    ref.free()
+    assert np.array_equal(a[0, 8:], b[0, 8:]) and np.any(b[0, 8:] != 0.0)
+    assert a[0, 5] == 0.02 and a[0, 1] == b[0, 1] + 0.02
+
+    # With the generator on the same axis, the input adds to it.
+    gen = Controller(version, unzipped[version], name="gen")
+    init_typed(gen, MULTISINE_Z1)
+    drive(gen, 0, 123)
+    g = gen.get(["injected_z1"])[0]
+    assert g != 0.0
+    gen.set(["excitation_z1"], [0.001])
+    assert gen.get(["injected_z1"])[0] == 0.001 + g
+    gen.free()

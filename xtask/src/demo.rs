@@ -1,8 +1,10 @@
 //! `cargo xtask demo`: the main job end to end. Builds the FMUs and the
 //! tools, prints the rotordynamic picture of the default machine, runs the
 //! paper's campaign (and two AMB axis faults) through the FMUs, calibrates
-//! the rotor file to the healthy runs and diagnoses the campaign. Everything lands in
-//! `out/demo/`.
+//! the rotor file to the healthy runs and diagnoses the campaign; then the
+//! active part: the ISO 14839-3 sensitivity test of the four axes, one FRF
+//! plot, and every case again with the test signal, located from its
+//! frequency responses. Everything lands in `out/demo/`.
 
 use std::path::Path;
 use std::process::Command;
@@ -90,6 +92,58 @@ pub fn run_demo(
         .arg("compat")
         .arg("--healthy")
         .args(&healthy)
+        .arg("--")
+        .args(&tests))?;
+    // The AMB as exciter: the ISO 14839-3 test of the four axes, one
+    // frequency response, and the cases again with the test signal.
+    let sensitivity = out.join("sensitivity");
+    run(Command::new(&cosim)
+        .current_dir(root)
+        .arg("run")
+        .arg("scenarios/sensitivity.toml")
+        .arg("--out")
+        .arg(&sensitivity))?;
+    run(Command::new(&diagnose)
+        .arg("sensitivity")
+        .arg(&sensitivity)
+        .arg("--plot")
+        .arg(out.join("sensitivity.svg")))?;
+    run(Command::new(&diagnose)
+        .arg("frf")
+        .arg(sensitivity.join("sensitivity-y1.csv"))
+        .args([
+            "--input",
+            "controller.injected_y1",
+            "--output",
+            "bearing_y1",
+            "--plot",
+        ])
+        .arg(out.join("frf-y1.svg")))?;
+    let excited = out.join("excited");
+    run(Command::new(&cosim)
+        .current_dir(root)
+        .arg("run")
+        .arg("scenarios/excited.toml")
+        .arg("--out")
+        .arg(&excited))?;
+    let tests: Vec<_> = std::fs::read_dir(&excited)
+        .map_err(|e| format!("{}: {e}", excited.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "csv")
+                && !p
+                    .file_name()
+                    .is_some_and(|n| n.to_string_lossy().starts_with("excited-healthy-"))
+        })
+        .collect();
+    let mut tests = tests;
+    tests.sort();
+    tests.insert(0, excited.join("excited-healthy-test.csv"));
+    run(Command::new(&diagnose)
+        .arg("frf-locate")
+        .arg("--baseline")
+        .arg(excited.join("excited-healthy-1.csv"))
+        .arg(excited.join("excited-healthy-2.csv"))
         .arg("--")
         .args(&tests))?;
     println!("\nplots and results in {}", out.display());

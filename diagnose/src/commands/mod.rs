@@ -8,6 +8,7 @@ pub mod correlate;
 pub mod detect;
 pub mod export;
 pub mod frf;
+pub mod frf_locate;
 pub mod modes;
 pub mod report;
 pub mod sensitivity;

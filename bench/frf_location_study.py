@@ -1,0 +1,138 @@
+"""FRF-based fault location (issue 13, item 4) over machines unlike the model.
+
+Per machine (a seed): the plant's shaft stiffness, disc masses, AMB force
+constant and speed drawn a few percent off the shipped rotor file, its mesh
+[4, 4, 4] (the model bank's is [3, 3, 3]), its own noise seeds. Runs, all the
+ISO test signal of scenarios/sensitivity.toml on axis y1 (20 s: one settling
+and 19 averaged periods of 1 s, 40 lines 20-1000 Hz, 0.15 A):
+two healthy baselines, one healthy test, the nine paper faults at
+xi = 0.7, 0.9 and 0.95. `diagnose frf-locate` with the shipped rotor file as
+the model; scored as the robustness study scores (segment; centre within
+25 mm; xi within 0.05).
+
+    python3 bench/frf_location_study.py               # 10 machines, about 10 min on 2 cores
+    python3 bench/frf_location_study.py --no-run      # the tables from bench/data/frf_location_study.json
+"""
+
+import argparse
+import json
+import random
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+DATA = ROOT / "bench" / "data" / "frf_location_study.json"
+COSIM = ROOT / "target" / "release" / "cosim"
+DIAGNOSE = ROOT / "target" / "release" / "diagnose"
+XIS = [0.7, 0.9, 0.95]
+POSITIONS = {1: "near-left", 2: "centre", 3: "near-right"}
+EXCITATION = ('{ axis = "y1", kind = "multisine", amplitude_a = 0.15, band_hz = [20.0, 1000.0], '
+              'period_s = 1.0, periods = 19, lines = 40 }')
+
+
+def nominal(name):
+    xml = (ROOT / "modelDescription" / "fmi2" / "RotorAmb.xml").read_text()
+    m = re.search(rf'name="{name}".*?start="([^"]+)"', xml, re.S)
+    return float(m.group(1))
+
+
+def machine(k):
+    rng = random.Random(1000 + k)
+    p = {"shaft_elements_s1": 4, "shaft_elements_s2": 4, "shaft_elements_s3": 4,
+         "shaft_youngs_modulus_pa": nominal("shaft_youngs_modulus_pa") * (1 + rng.uniform(-0.03, 0.03)),
+         "amb_force_constant_n_m2_a2": nominal("amb_force_constant_n_m2_a2") * (1 + rng.uniform(-0.03, 0.03)),
+         "speed_rad_s": nominal("speed_rad_s") * (1 + rng.uniform(-0.02, 0.02))}
+    for d in range(1, 5):
+        p[f"d{d}_mass_kg"] = nominal(f"d{d}_mass_kg") * (1 + rng.uniform(-0.02, 0.02))
+    return p
+
+
+def toml_table(d):
+    return "{ " + ", ".join(f"{k} = {v!r}" for k, v in d.items()) + " }"
+
+
+def campaign(k, plant):
+    lines = ["[defaults]", "fmi_version = 2", "step_s = 1e-4", 'format = "csv"', "decimation = 4",
+             'record = ["bearing_*", "current_*", "d*_y", "controller.injected_*"]',
+             f"excitation = {EXCITATION}", f"plant = {toml_table(plant)}", ""]
+    cases = [("base-1", 100 * k + 1, {}), ("base-2", 100 * k + 2, {}), ("healthy-test", 100 * k + 3, {})]
+    for xi in XIS:
+        for seg in (1, 2, 3):
+            for pos in (1, 2, 3):
+                cases.append((f"s{seg}-{POSITIONS[pos]}-xi{xi}", 100 * k + 3,
+                              {"fault_segment": seg, "fault_position": pos, "fault_xi_s": xi,
+                               "fault_xi_b": xi, "fault_length_m": 0.02}))
+    for name, seed, fault in cases:
+        lines += ["[[scenario]]", f'name = "{name}"', f"seed = {seed}"]
+        if fault:
+            lines.append(f"plant = {toml_table(dict(plant, **fault))}")
+        lines.append("")
+    return "\n".join(lines), [c[0] for c in cases]
+
+
+def run_machine(k, work):
+    plant = machine(k)
+    text, names = campaign(k, plant)
+    d = work / f"m{k}"
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "c.toml").write_text(text)
+    subprocess.run([str(COSIM), "run", str(d / "c.toml"), "--out", str(d / "runs")], check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    tests = [str(d / "runs" / f"{n}.csv") for n in names if not n.startswith("base")]
+    out = subprocess.run([str(DIAGNOSE), "frf-locate", "--json", "--baseline",
+                          str(d / "runs" / "base-1.csv"), str(d / "runs" / "base-2.csv"), "--", *tests],
+                         check=True, capture_output=True, text=True)
+    res = json.loads(out.stdout)["runs"]
+    rows = []
+    for name, r in zip([n for n in names if not n.startswith("base")], res):
+        side = json.loads((d / "runs" / f"{name}.json").read_text())
+        truth = side["fault"]
+        fit = r["fit"]
+        rows.append({"machine": k, "name": name, "true": truth, "detected": fit["detected"],
+                     "suspect": fit["suspect"], "severity": fit["severity"], "delta_j": fit["delta_j"],
+                     "threshold": fit["threshold"]})
+    return {"machine": k, "plant": plant, "rows": rows}
+
+
+def tables(d):
+    rows = [r for m in d["machines"] for r in m["rows"]]
+    n_m = len(d["machines"])
+    healthy = [r for r in rows if r["true"] is None]
+    print(f"{n_m} machines; false alarms on healthy tests: {sum(r['detected'] for r in healthy)}/{len(healthy)}")
+    print("| fault | xi | detected | segment right | centre within 25 mm | xi within 0.05 |")
+    print("|---|---|---|---|---|---|")
+    for xi in XIS:
+        for seg in ("s1", "s2", "s3"):
+            for pos in POSITIONS.values():
+                rs = [r for r in rows if r["true"] and r["true"]["segment"] == seg
+                      and r["true"]["position"] == pos and abs(r["true"]["xi_s"] - xi) < 1e-9]
+                det = [r for r in rs if r["detected"]]
+                segr = [r for r in det if r["suspect"].get("segment") == seg]
+                cen = [r for r in segr if abs(r["suspect"]["centre_m"] - r["true"]["centre_m"]) <= 0.025]
+                sev = [r for r in cen if abs(r["severity"] - xi) <= 0.05]
+                print(f"| {seg} {pos} | {xi} | {len(det)}/{len(rs)} | {len(segr)}/{len(rs)} | "
+                      f"{len(cen)}/{len(rs)} | {len(sev)}/{len(rs)} |")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--no-run", action="store_true")
+    ap.add_argument("--machines", type=int, default=10)
+    ap.add_argument("--work", type=Path, default=ROOT / "target" / "frf-study")
+    a = ap.parse_args()
+    if not a.no_run:
+        subprocess.run(["cargo", "build", "--release", "-q", "-p", "cosim", "-p", "diagnose"], cwd=ROOT, check=True)
+        subprocess.run(["cargo", "xtask", "fmu"], cwd=ROOT, check=True, capture_output=True)
+        machines = []
+        for k in range(1, a.machines + 1):
+            machines.append(run_machine(k, a.work))
+            DATA.parent.mkdir(parents=True, exist_ok=True)
+            DATA.write_text(json.dumps({"machines": machines, "excitation": EXCITATION}, indent=1))
+            print(f"machine {k} done", file=sys.stderr)
+    tables(json.loads(DATA.read_text()))
+
+
+if __name__ == "__main__":
+    main()

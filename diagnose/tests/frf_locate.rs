@@ -1,0 +1,125 @@
+//! The FRF fit's arithmetic on noise-free model responses: a change made by
+//! a known fault is found at its place and severity, no change is no
+//! detection, and mismatched tests are refused. (Diagnosis on plants unlike
+//! the model: bench/frf_location_study.py.)
+
+use diagnose::frf_locate::{baseline, default_outputs, fit, FrfBank, FrfSet};
+use diagnose::signature::{faulty_rotor, Component, Suspect};
+use nalgebra::Complex;
+use rotor_core::fault::Axis;
+use rotor_core::spec::Segment;
+use rotor_core::stepper::Ordering;
+use rotor_core::RotorSpec;
+
+fn set(name: &str, bank: &FrfBank, rotor: &RotorSpec) -> FrfSet {
+    let flat = bank.response(rotor).unwrap();
+    let n = bank.freq_hz.len();
+    let h: Vec<Vec<Complex<f64>>> = flat.chunks(n).map(<[_]>::to_vec).collect();
+    // A measurement with 1 % relative standard deviation per line.
+    let var = h
+        .iter()
+        .map(|r| r.iter().map(|z| 1e-4 * z.norm_sqr()).collect())
+        .collect();
+    FrfSet {
+        run: name.into(),
+        axis: 0,
+        outputs: bank.outputs.clone(),
+        freq_hz: bank.freq_hz.clone(),
+        h,
+        var,
+    }
+}
+
+fn bank() -> FrfBank {
+    let freq_hz: Vec<f64> = (0..30)
+        .map(|k| 20.0 * 50f64.powf(k as f64 / 29.0))
+        .collect();
+    let template = FrfSet {
+        run: "template".into(),
+        axis: 0,
+        outputs: default_outputs(0),
+        freq_hz,
+        h: Vec::new(),
+        var: Vec::new(),
+    };
+    FrfBank::build(
+        &RotorSpec::default(),
+        &template,
+        Ordering::GaussSeidel,
+        1e-4,
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_known_change_is_found_at_its_place_and_severity() {
+    let bank = bank();
+    let healthy = set("base", &bank, &bank.rotor);
+    let base = baseline(std::slice::from_ref(&healthy)).unwrap();
+    // No change: nothing detected.
+    let none = fit(&bank, &base, &set("healthy", &bank, &bank.rotor)).unwrap();
+    assert!(!none.detected && none.delta_j < 1e-20, "{none:?}");
+    // A candidate of the bank at another severity: its place, its severity.
+    let suspect = bank
+        .candidates
+        .iter()
+        .map(|(s, _)| *s)
+        .filter(|s| {
+            matches!(
+                s,
+                Suspect::Shaft {
+                    segment: Segment::S2,
+                    ..
+                }
+            )
+        })
+        .nth(4)
+        .unwrap();
+    // Against the zone's own mesh healthy: against the unrefined mesh the
+    // zone's extra nodes alone move the estimate (0.855 for 0.85).
+    let zone_mesh = set(
+        "base",
+        &bank,
+        &faulty_rotor(&bank.rotor, &suspect, Some(1.0), None),
+    );
+    let zone_base = baseline(&[zone_mesh]).unwrap();
+    let test = set(
+        "s2",
+        &bank,
+        &faulty_rotor(&bank.rotor, &suspect, Some(0.85), None),
+    );
+    let f = fit(&bank, &zone_base, &test).unwrap();
+    assert!(f.detected, "{f:?}");
+    assert_eq!(f.suspect, suspect);
+    assert!((f.severity - 0.85).abs() < 1e-3, "{}", f.severity);
+    // A bearing actuator 8 % weak.
+    let actuator = Suspect::Bearing {
+        axis: Axis::Y1,
+        component: Component::Actuator,
+    };
+    let test = set(
+        "act",
+        &bank,
+        &faulty_rotor(&bank.rotor, &actuator, Some(0.92), None),
+    );
+    let f = fit(&bank, &base, &test).unwrap();
+    assert!(f.detected && f.suspect == actuator, "{f:?}");
+    assert!((f.severity - 0.92).abs() < 0.002, "{}", f.severity);
+}
+
+#[test]
+fn tests_of_another_signal_are_refused() {
+    let bank = bank();
+    let healthy = set("base", &bank, &bank.rotor);
+    let mut other = healthy.clone();
+    other.axis = 1;
+    other.run = "other".into();
+    let e = baseline(&[healthy.clone(), other.clone()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("other") && e.contains("another test"), "{e}");
+    let base = baseline(&[healthy]).unwrap();
+    let e = fit(&bank, &base, &other).unwrap_err().to_string();
+    assert!(e.contains("other") && e.contains("not the baseline"), "{e}");
+    assert!(baseline(&[]).is_err());
+}
