@@ -72,6 +72,45 @@ def campaign(k, plant):
     return "\n".join(lines), [c[0] for c in cases]
 
 
+PASSIVE_RECORD = ('record = ["d*_y", "d*_z", "d*_vy", "d*_vz", "controller.x_y1_1", "controller.x_y1_2", '
+                  '"controller.x_y1_3", "controller.x_y4_1", "controller.x_y4_2", "controller.x_y4_3", '
+                  '"controller.x_z1_1", "controller.x_z1_2", "controller.x_z1_3", "controller.x_z4_1", '
+                  '"controller.x_z4_2", "controller.x_z4_3"]')
+
+
+def passive_campaign(k, plant, n_train):
+    """The same machine and faults without a test signal, 20 s each (the FRF
+    test's duration), the passive path's record (Table 3) and `n_train`
+    healthy training runs of 20 s."""
+    text, names = campaign(k, plant)
+    text = text.replace(f"excitation = {EXCITATION}\n", "")
+    text = re.sub(r'record = \[.*\]', PASSIVE_RECORD, text, count=1)
+    text = text.replace('decimation = 4', 'decimation = 4\nduration_s = 20.0')
+    extra = []
+    for j in range(3, n_train + 1):
+        extra += ["[[scenario]]", f'name = "base-{j}"', f"seed = {100 * k + 10 + j}", ""]
+    return text + "\n".join(extra), names + [f"base-{j}" for j in range(3, n_train + 1)]
+
+
+def run_passive(k, work, n_train):
+    plant = machine(k)
+    text, names = passive_campaign(k, plant, n_train)
+    d = work / f"p{k}"
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "c.toml").write_text(text)
+    subprocess.run([str(COSIM), "run", str(d / "c.toml"), "--out", str(d / "runs")], check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    out = subprocess.run([str(DIAGNOSE), "report", str(d / "runs"), "--train-on-healthy", "--json"],
+                         check=True, capture_output=True, text=True)
+    rows = []
+    for c in json.loads(out.stdout)["cases"]:
+        if c["name"].startswith("base"):
+            continue
+        rows.append({"machine": k, "name": c["name"], "verdict_kind": c["verdict_kind"],
+                     "segment": c["verdict_segment"], "position_m": c["position_m"], "xi": c["xi_estimate"]})
+    return rows
+
+
 def run_machine(k, work):
     plant = machine(k)
     text, names = campaign(k, plant)
@@ -101,8 +140,15 @@ def tables(d):
     n_m = len(d["machines"])
     healthy = [r for r in rows if r["true"] is None]
     print(f"{n_m} machines; false alarms on healthy tests: {sum(r['detected'] for r in healthy)}/{len(healthy)}")
-    print("| fault | xi | detected | segment right | centre within 25 mm | xi within 0.05 |")
-    print("|---|---|---|---|---|---|")
+    passive = {(p["machine"], p["name"]): p for m in d["machines"] for p in m.get("passive", [])}
+    head = "| fault | xi | FRF: detected | segment right | centre within 25 mm | xi within 0.05 |"
+    if passive:
+        hp = [p for p in passive.values() if p["name"] == "healthy-test"]
+        print(f"passive path (20 s runs, {d['machines'][0].get('passive_train')} healthy 20 s training runs): "
+              f"false alarms {sum(p['verdict_kind'] is not None for p in hp)}/{len(hp)}")
+        head += " passive: detected | segment | centre | xi |"
+    print(head)
+    print("|" + "---|" * (head.count("|") - 1))
     for xi in XIS:
         for seg in ("s1", "s2", "s3"):
             for pos in POSITIONS.values():
@@ -112,8 +158,17 @@ def tables(d):
                 segr = [r for r in det if r["suspect"].get("segment") == seg]
                 cen = [r for r in segr if abs(r["suspect"]["centre_m"] - r["true"]["centre_m"]) <= 0.025]
                 sev = [r for r in cen if abs(r["severity"] - xi) <= 0.05]
-                print(f"| {seg} {pos} | {xi} | {len(det)}/{len(rs)} | {len(segr)}/{len(rs)} | "
-                      f"{len(cen)}/{len(rs)} | {len(sev)}/{len(rs)} |")
+                line = (f"| {seg} {pos} | {xi} | {len(det)}/{len(rs)} | {len(segr)}/{len(rs)} | "
+                        f"{len(cen)}/{len(rs)} | {len(sev)}/{len(rs)} |")
+                if passive:
+                    ps = [passive[(r["machine"], r["name"])] for r in rs if (r["machine"], r["name"]) in passive]
+                    pdet = [p for p in ps if p["verdict_kind"] is not None]
+                    pseg = [p for p in pdet if p["segment"] == seg]
+                    true_c = rs[0]["true"]["centre_m"]
+                    pcen = [p for p in pseg if p["position_m"] is not None and abs(p["position_m"] - true_c) <= 0.025]
+                    pxi = [p for p in pcen if p["xi"] is not None and abs(p["xi"] - xi) <= 0.05]
+                    line += f" {len(pdet)}/{len(ps)} | {len(pseg)}/{len(ps)} | {len(pcen)}/{len(ps)} | {len(pxi)}/{len(ps)} |"
+                print(line)
 
 
 def main():
@@ -121,13 +176,22 @@ def main():
     ap.add_argument("--no-run", action="store_true")
     ap.add_argument("--machines", type=int, default=10)
     ap.add_argument("--work", type=Path, default=ROOT / "target" / "frf-study")
+    ap.add_argument("--passive", action="store_true",
+                    help="also the passive path on the same machines at the same test duration (20 s)")
+    ap.add_argument("--train", type=int, default=6, help="healthy 20 s training runs of the passive path")
     a = ap.parse_args()
     if not a.no_run:
         subprocess.run(["cargo", "build", "--release", "-q", "-p", "cosim", "-p", "diagnose"], cwd=ROOT, check=True)
         subprocess.run(["cargo", "xtask", "fmu"], cwd=ROOT, check=True, capture_output=True)
-        machines = []
+        old = json.loads(DATA.read_text()) if DATA.exists() else {}
+        machines = old.get("machines", []) if a.passive else []
         for k in range(1, a.machines + 1):
-            machines.append(run_machine(k, a.work))
+            if a.passive:
+                m = next(m for m in machines if m["machine"] == k)
+                m["passive"] = run_passive(k, a.work, a.train)
+                m["passive_train"] = a.train
+            else:
+                machines.append(run_machine(k, a.work))
             DATA.parent.mkdir(parents=True, exist_ok=True)
             DATA.write_text(json.dumps({"machines": machines, "excitation": EXCITATION}, indent=1))
             print(f"machine {k} done", file=sys.stderr)

@@ -46,3 +46,38 @@ pub fn log_range(values: impl IntoIterator<Item = f64>, pad: f64) -> (f64, f64) 
     }
     (lo / pad, hi * pad)
 }
+
+/// A chart with a logarithmic frequency axis [Hz] and a linear value axis.
+pub type LogFreqChart<'a, 'b> = plotters::chart::ChartContext<
+    'a,
+    plotters::prelude::SVGBackend<'b>,
+    plotters::coord::cartesian::Cartesian2d<
+        plotters::coord::combinators::LogCoord<f64>,
+        plotters::coord::types::RangedCoordf64,
+    >,
+>;
+
+/// The ISO 14839-3 zone limits of the sensitivity peak (3, 4, 5) as
+/// labelled horizontal lines over `[x0, x1]` Hz.
+pub fn iso_zone_limits(
+    chart: &mut LogFreqChart<'_, '_>,
+    x0: f64,
+    x1: f64,
+    path: &Path,
+) -> Result<(), Error> {
+    use plotters::prelude::*;
+    let pe = err(path);
+    for (lim, zone) in [(3.0, "A/B"), (4.0, "B/C"), (5.0, "C/D")] {
+        chart
+            .draw_series(LineSeries::new([(x0, lim), (x1, lim)], BLACK.mix(0.5)))
+            .map_err(&pe)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("zone {zone}"),
+                (x0 * 1.2, lim + 0.08),
+                ("sans-serif", 13),
+            )))
+            .map_err(&pe)?;
+    }
+    Ok(())
+}

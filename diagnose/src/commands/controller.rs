@@ -373,18 +373,7 @@ fn draw(path: &Path, w: &[f64], loops: &[(f64, Vec<Complex<f64>>)]) -> Result<()
                 });
         }
         if ylabel.starts_with("|S|") {
-            for (lim, zone) in [(3.0, "A/B"), (4.0, "B/C"), (5.0, "C/D")] {
-                chart
-                    .draw_series(LineSeries::new([(x0, lim), (x1, lim)], BLACK.mix(0.5)))
-                    .map_err(&pe)?;
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        format!("zone {zone}"),
-                        (x0 * 1.2, lim + 0.08),
-                        ("sans-serif", 13),
-                    )))
-                    .map_err(&pe)?;
-            }
+            plot::iso_zone_limits(&mut chart, x0, x1, path)?;
         }
         if ylabel.starts_with("|L|") {
             chart

@@ -319,18 +319,7 @@ fn draw(path: &Path, axes: &[AxisSensitivity]) -> Result<()> {
             .draw_series(LineSeries::new(a.model_curve.clone(), c.stroke_width(1)))
             .map_err(&pe)?;
     }
-    for (lim, zone) in [(3.0, "A/B"), (4.0, "B/C"), (5.0, "C/D")] {
-        chart
-            .draw_series(LineSeries::new([(x0, lim), (x1, lim)], BLACK.mix(0.5)))
-            .map_err(&pe)?;
-        chart
-            .draw_series(std::iter::once(Text::new(
-                format!("zone {zone}"),
-                (x0 * 1.2, lim + 0.08),
-                ("sans-serif", 13),
-            )))
-            .map_err(&pe)?;
-    }
+    plot::iso_zone_limits(&mut chart, x0, x1, path)?;
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
