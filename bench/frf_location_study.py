@@ -111,14 +111,15 @@ def run_passive(k, work, n_train):
     return rows
 
 
-def run_machine(k, work):
+def run_machine(k, work, reuse=False):
     plant = machine(k)
     text, names = campaign(k, plant)
     d = work / f"m{k}"
     d.mkdir(parents=True, exist_ok=True)
     (d / "c.toml").write_text(text)
-    subprocess.run([str(COSIM), "run", str(d / "c.toml"), "--out", str(d / "runs")], check=True,
-                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    if not reuse:
+        subprocess.run([str(COSIM), "run", str(d / "c.toml"), "--out", str(d / "runs")], check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     tests = [str(d / "runs" / f"{n}.csv") for n in names if not n.startswith("base")]
     out = subprocess.run([str(DIAGNOSE), "frf-locate", "--json", "--baseline",
                           str(d / "runs" / "base-1.csv"), str(d / "runs" / "base-2.csv"), "--", *tests],
@@ -178,20 +179,28 @@ def main():
     ap.add_argument("--work", type=Path, default=ROOT / "target" / "frf-study")
     ap.add_argument("--passive", action="store_true",
                     help="also the passive path on the same machines at the same test duration (20 s)")
+    ap.add_argument("--reuse-runs", action="store_true",
+                    help="diagnose the FRF runs already in --work again (after a change of diagnose only)")
     ap.add_argument("--train", type=int, default=6, help="healthy 20 s training runs of the passive path")
     a = ap.parse_args()
     if not a.no_run:
         subprocess.run(["cargo", "build", "--release", "-q", "-p", "cosim", "-p", "diagnose"], cwd=ROOT, check=True)
-        subprocess.run(["cargo", "xtask", "fmu"], cwd=ROOT, check=True, capture_output=True)
+        if not a.reuse_runs:
+            subprocess.run(["cargo", "xtask", "fmu"], cwd=ROOT, check=True, capture_output=True)
         old = json.loads(DATA.read_text()) if DATA.exists() else {}
         machines = old.get("machines", []) if a.passive else []
+        kept = {m["machine"]: m for m in old.get("machines", [])}
         for k in range(1, a.machines + 1):
             if a.passive:
                 m = next(m for m in machines if m["machine"] == k)
                 m["passive"] = run_passive(k, a.work, a.train)
                 m["passive_train"] = a.train
             else:
-                machines.append(run_machine(k, a.work))
+                m = run_machine(k, a.work, a.reuse_runs)
+                for key in ("passive", "passive_train"):
+                    if key in kept.get(k, {}):
+                        m[key] = kept[k][key]
+                machines.append(m)
             DATA.parent.mkdir(parents=True, exist_ok=True)
             DATA.write_text(json.dumps({"machines": machines, "excitation": EXCITATION}, indent=1))
             print(f"machine {k} done", file=sys.stderr)

@@ -173,7 +173,7 @@ pub fn check(case: &Case) -> Result<()> {
     }
     let dt = case.step_s * case.decimation as f64;
     let samples = x.period_s / dt;
-    if (samples - samples.round()).abs() > 1e-6 * samples || samples.round() < 4.0 {
+    if (samples - samples.round()).abs() > 1e-6 || samples.round() < 4.0 {
         return Err(Error::bad_input(format!(
             "excitation.period_s = {} s is not a whole number (>= 4) of recorded samples of step_s x decimation = {dt} s: whole periods are what the FRF averages",
             x.period_s

@@ -49,9 +49,11 @@ impl Measured {
     }
 }
 
-/// The test signal of a run, or an error saying the run has none.
+/// The test signal of a run, or an error saying the run has none or that
+/// its axis and recorded signal disagree.
 pub fn test_signal(run: &Run) -> Result<&TestSignal> {
-    run.sidecar
+    let t = run
+        .sidecar
         .as_ref()
         .and_then(|s| s.excitation.as_ref())
         .ok_or_else(|| {
@@ -59,7 +61,18 @@ pub fn test_signal(run: &Run) -> Result<&TestSignal> {
                 &run.path,
                 "no test signal: the sidecar has no `excitation` (run a scenario with an excitation table, e.g. scenarios/sensitivity.toml)",
             )
-        })
+        })?;
+    let axis = AXES.iter().position(|a| *a == t.axis);
+    if axis.is_none() || injected_axis(&t.input_signal) != axis {
+        return Err(Error::data(
+            &run.path,
+            format!(
+                "sidecar `excitation`: axis \"{}\" and input_signal \"{}\" disagree (expected controller.injected_<axis> of y1, y4, z1 or z4)",
+                t.axis, t.input_signal
+            ),
+        ));
+    }
+    Ok(t)
 }
 
 /// Reads `input` and `output` of `run` and estimates `H = output / input`.
@@ -82,6 +95,19 @@ pub fn measure(
         Ok(())
     })?;
     let dt = axis.dt;
+    if let (Some(t), Some(s)) = (&test, segmenting.segment_s) {
+        let periods = s / t.period_s;
+        if periods.round() < 1.0 || (periods - periods.round()).abs() > 1e-6 {
+            return Err(Error::arg(
+                "--segment",
+                s,
+                format!(
+                    "must be a whole number of the test signal's periods ({} s): a periodic signal is averaged over whole periods",
+                    t.period_s
+                ),
+            ));
+        }
+    }
     let (segment_s, window, default_skip) = match (&test, segmenting.segment_s) {
         (_, Some(s)) => (
             s,
@@ -100,7 +126,7 @@ pub fn measure(
     let skip_s = segmenting.skip_s.unwrap_or(default_skip);
     let samples = segment_s / dt;
     let segment = samples.round();
-    if !(segment >= 4.0 && (samples - segment).abs() < 1e-6 * samples) {
+    if !(segment >= 4.0 && (samples - segment).abs() < 1e-6) {
         return Err(Error::data(
             &run.path,
             format!(

@@ -13,7 +13,7 @@
 //! Each candidate's change is taken against the same rotor with the zone
 //! healthy (xi = 1), so the extra mesh nodes of the zone are no part of it.
 
-use nalgebra::Complex;
+use nalgebra::{Complex, DMatrix, DVector};
 use rotor_core::analysis::injection::injection_loop;
 use rotor_core::controller::AXES;
 use rotor_core::fault::Axis;
@@ -24,7 +24,7 @@ use serde::Serialize;
 
 use crate::data::{ReadOptions, Run};
 use crate::error::{Error, Result};
-use crate::excitation::{measure, test_signal, Segmenting};
+use crate::excitation::test_signal;
 use crate::signature::{
     faulty_rotor, shaft_grid, Component, Suspect, CANDIDATE_XI, ORACLE_ELEMENTS,
 };
@@ -39,8 +39,9 @@ pub struct FrfSet {
     pub outputs: Vec<String>,
     pub freq_hz: Vec<f64>,
     pub h: Vec<Vec<Complex<f64>>>,
-    /// Variance `E|H1 - H|^2` of each estimate: `|H1|^2 (1 - g^2) / (n g^2)`.
-    pub var: Vec<Vec<f64>>,
+    /// Per line, the covariance `E[(H1 - H)(H1 - H)^H]` across the outputs
+    /// ([`measure_set`]).
+    pub cov: Vec<DMatrix<Complex<f64>>>,
 }
 
 /// The responses a test uses by default: the bearing displacements, the two
@@ -61,7 +62,16 @@ pub fn default_outputs(axis: usize) -> Vec<String> {
     ]
 }
 
-/// Reads the FRFs `outputs / injected` of an excitation run.
+/// Reads the FRFs `outputs / injected` of an excitation run, period by
+/// period, and the covariance of their errors across the outputs.
+///
+/// The outputs share their noise (the same force noise moves every disc), so
+/// their errors at one line are correlated; weighting them as independent
+/// would count one noise event several times. Per line, with `X_p`, `Y_p`
+/// the spectra of period `p` and `n` periods: `H1 = sum Y_p X_p* / sum |X_p|^2`,
+/// residuals `R_p = Y_p - H1 X_p`, and
+/// `Cov(H1) = sum R_p R_p^H / ((n - 1) sum |X_p|^2)` (`n - 1` complex degrees
+/// of freedom, as in [`crate::frf`]'s confidence circle).
 pub fn measure_set(run: &Run, read: &ReadOptions, outputs: Option<&[String]>) -> Result<FrfSet> {
     let t = test_signal(run)?.clone();
     let axis = AXES
@@ -69,36 +79,114 @@ pub fn measure_set(run: &Run, read: &ReadOptions, outputs: Option<&[String]>) ->
         .position(|a| *a == t.axis)
         .ok_or_else(|| Error::data(&run.path, format!("test signal on unknown axis {}", t.axis)))?;
     let outputs: Vec<String> = outputs.map_or_else(|| default_outputs(axis), <[String]>::to_vec);
-    let seg = Segmenting {
-        segment_s: None,
-        skip_s: None,
-        confidence: 0.95,
-    };
-    let mut set = FrfSet {
+    if outputs.is_empty() {
+        return Err(Error::arg("--outputs", "", "needs at least one response"));
+    }
+    let mut signals = vec![t.input_signal.clone()];
+    signals.extend(outputs.iter().cloned());
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); signals.len()];
+    let axis_t = run.read(read, &signals, &mut |row| {
+        for (c, v) in cols.iter_mut().zip(row.values) {
+            c.push(*v);
+        }
+        Ok(())
+    })?;
+    let dt = axis_t.dt;
+    let seg = (t.period_s / dt).round();
+    if !(seg >= 4.0 && (t.period_s / dt - seg).abs() < 1e-6) {
+        return Err(Error::data(
+            &run.path,
+            format!(
+                "test period {} s is not a whole number of samples of dt = {dt:e} s",
+                t.period_s
+            ),
+        ));
+    }
+    let seg = seg as usize;
+    let skip = (t.settle_periods as f64 * t.period_s / dt).round() as usize;
+    let periods = cols[0].len().saturating_sub(skip) / seg;
+    if periods < 3 {
+        return Err(Error::data(
+            &run.path,
+            format!(
+                "{} samples hold {periods} whole periods of {seg} samples after the {skip} settling samples; 3 are needed",
+                cols[0].len()
+            ),
+        ));
+    }
+    let bins: Vec<usize> = t
+        .lines_hz
+        .iter()
+        .map(|f| (f * t.period_s).round() as usize)
+        .filter(|&k| k >= 1 && k < seg / 2)
+        .collect();
+    if bins.is_empty() {
+        return Err(Error::data(
+            &run.path,
+            "the test signal has no multisine line below the record's Nyquist frequency",
+        ));
+    }
+    let fft = rustfft::FftPlanner::<f64>::new().plan_fft_forward(seg);
+    // spectra[signal][period][line]
+    let mut spectra = vec![vec![vec![Complex::new(0.0, 0.0); bins.len()]; periods]; signals.len()];
+    let mut buf = vec![Complex::new(0.0, 0.0); seg];
+    for (c, col) in cols.iter().enumerate() {
+        for p in 0..periods {
+            let part = &col[skip + p * seg..skip + (p + 1) * seg];
+            if let Some(i) = part.iter().position(|v| !v.is_finite()) {
+                return Err(Error::data(
+                    &run.path,
+                    format!("{} sample {} is not finite", signals[c], skip + p * seg + i),
+                ));
+            }
+            for (b, v) in buf.iter_mut().zip(part) {
+                *b = Complex::new(*v, 0.0);
+            }
+            fft.process(&mut buf);
+            for (j, &k) in bins.iter().enumerate() {
+                spectra[c][p][j] = buf[k];
+            }
+        }
+    }
+    let n_out = outputs.len();
+    let mut h = vec![Vec::with_capacity(bins.len()); n_out];
+    let mut cov = Vec::with_capacity(bins.len());
+    for j in 0..bins.len() {
+        let sxx: f64 = (0..periods).map(|p| spectra[0][p][j].norm_sqr()).sum();
+        let hj: Vec<Complex<f64>> = (0..n_out)
+            .map(|o| {
+                (0..periods)
+                    .map(|p| spectra[o + 1][p][j] * spectra[0][p][j].conj())
+                    .sum::<Complex<f64>>()
+                    / sxx
+            })
+            .collect();
+        let mut c = DMatrix::<Complex<f64>>::zeros(n_out, n_out);
+        for p in 0..periods {
+            let x = spectra[0][p][j];
+            let r: Vec<Complex<f64>> = (0..n_out)
+                .map(|o| spectra[o + 1][p][j] - hj[o] * x)
+                .collect();
+            for a in 0..n_out {
+                for b in 0..n_out {
+                    c[(a, b)] += r[a] * r[b].conj();
+                }
+            }
+        }
+        c /= Complex::new((periods as f64 - 1.0) * sxx, 0.0);
+        for (o, v) in hj.into_iter().enumerate() {
+            h[o].push(v);
+        }
+        cov.push(c);
+    }
+    Ok(FrfSet {
         run: run.name.clone(),
         axis,
-        outputs: outputs.clone(),
-        freq_hz: Vec::new(),
-        h: Vec::new(),
-        var: Vec::new(),
-    };
-    for out in &outputs {
-        let m = measure(run, read, &t.input_signal, out, seg)?;
-        let est = &m.estimate;
-        let n = est.n_averages as f64;
-        set.freq_hz = m.freq_hz();
-        set.h.push(m.bins.iter().map(|&k| est.h1[k]).collect());
-        set.var.push(
-            m.bins
-                .iter()
-                .map(|&k| {
-                    let g = est.coherence[k].clamp(1e-12, 1.0);
-                    est.h1[k].norm_sqr() * (1.0 - g) / (n * g)
-                })
-                .collect(),
-        );
-    }
-    Ok(set)
+        outputs,
+        freq_hz: bins.iter().map(|&k| k as f64 / t.period_s).collect(),
+        h,
+        cov,
+    })
 }
 
 /// The mean of healthy tests of the same signal (the baseline) and its variance.
@@ -128,8 +216,15 @@ pub fn baseline(sets: &[FrfSet]) -> Result<FrfSet> {
     for (o, row) in out.h.iter_mut().enumerate() {
         for (k, v) in row.iter_mut().enumerate() {
             *v = sets.iter().map(|s| s.h[o][k]).sum::<Complex<f64>>() / m;
-            out.var[o][k] = sets.iter().map(|s| s.var[o][k]).sum::<f64>() / (m * m);
         }
+    }
+    for (k, c) in out.cov.iter_mut().enumerate() {
+        *c = sets
+            .iter()
+            .fold(DMatrix::zeros(c.nrows(), c.ncols()), |acc, s| {
+                acc + &s.cov[k]
+            })
+            / Complex::new(m * m, 0.0);
     }
     Ok(out)
 }
@@ -225,11 +320,12 @@ impl FrfBank {
 #[derive(Debug, Clone, Serialize)]
 pub struct FrfFit {
     pub run: String,
-    /// `sum w |d|^2`: the measured change against no change.
+    /// `2 sum w |d|^2`: the measured change against no change
+    /// (chi-square with `2 n_values` degrees of freedom when healthy).
     pub j0: f64,
-    /// Complex values fitted (outputs x lines).
+    /// Complex values fitted (outputs x lines, usable ones).
     pub n_values: usize,
-    /// Best candidate's reduction of `j0` (`a^2 / b`).
+    /// Best candidate's reduction of `j0` (`2 a^2 / b`, chi-square(1) when healthy).
     pub delta_j: f64,
     /// Detection threshold on `delta_j`: chi-square(1) at a 1e-3 false-alarm
     /// rate shared over the candidates (Bonferroni).
@@ -242,21 +338,73 @@ pub struct FrfFit {
     pub runner_up: Option<(Suspect, f64)>,
 }
 
-fn weighted(d: &[Complex<f64>], s: &[Complex<f64>], w: &[f64]) -> (f64, f64) {
+/// Per line, the Cholesky factor of the change's covariance (test plus
+/// baseline): whitening with it makes the changes at one line independent
+/// and of unit variance, whatever the outputs share.
+struct Whitener {
+    n_lines: usize,
+    n_out: usize,
+    lines: Vec<(usize, DMatrix<Complex<f64>>)>,
+}
+
+impl Whitener {
+    fn new(test: &FrfSet, base: &FrfSet) -> Whitener {
+        let lines = (0..test.freq_hz.len())
+            .filter_map(|k| {
+                let c = &test.cov[k] + &base.cov[k];
+                if !c.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
+                    return None;
+                }
+                c.cholesky().map(|ch| (k, ch.l()))
+            })
+            .collect();
+        Whitener {
+            n_lines: test.freq_hz.len(),
+            n_out: test.outputs.len(),
+            lines,
+        }
+    }
+
+    /// The whitened values of a flat (output-major) vector, line by line;
+    /// lines with a non-finite value are left out (empty).
+    fn apply(&self, v: &[Complex<f64>]) -> Vec<Vec<Complex<f64>>> {
+        self.lines
+            .iter()
+            .map(|(k, l)| {
+                let x = DVector::from_iterator(
+                    self.n_out,
+                    (0..self.n_out).map(|o| v[o * self.n_lines + k]),
+                );
+                if !x.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
+                    return Vec::new();
+                }
+                l.solve_lower_triangular(&x)
+                    .map(|y| y.iter().copied().collect())
+                    .unwrap_or_default()
+            })
+            .collect()
+    }
+}
+
+/// `a = sum Re(s~* d~)`, `b = sum |s~|^2` over the lines where both whitened
+/// vectors exist.
+fn weighted(d: &[Vec<Complex<f64>>], s: &[Vec<Complex<f64>>]) -> (f64, f64) {
     let mut a = 0.0;
     let mut b = 0.0;
-    for ((d, s), w) in d.iter().zip(s).zip(w) {
-        a += w * (s.conj() * d).re;
-        b += w * s.norm_sqr();
+    for (d, s) in d.iter().zip(s) {
+        if d.is_empty() || s.len() != d.len() {
+            continue;
+        }
+        for (d, s) in d.iter().zip(s) {
+            a += (s.conj() * d).re;
+            b += s.norm_sqr();
+        }
     }
     (a, b)
 }
 
-fn flat(set: &FrfSet) -> (Vec<Complex<f64>>, Vec<f64>) {
-    (
-        set.h.iter().flatten().copied().collect(),
-        set.var.iter().flatten().copied().collect(),
-    )
+fn flat(set: &FrfSet) -> Vec<Complex<f64>> {
+    set.h.iter().flatten().copied().collect()
 }
 
 /// Standard normal quantile from the t quantile at a large number of degrees of freedom.
@@ -273,31 +421,37 @@ pub fn fit(bank: &FrfBank, base: &FrfSet, test: &FrfSet) -> Result<FrfFit> {
             "its test (axis, outputs, lines) is not the baseline's",
         ));
     }
-    let (ht, vt) = flat(test);
-    let (hb, vb) = flat(base);
-    let d: Vec<Complex<f64>> = ht.iter().zip(&hb).map(|(a, b)| a - b).collect();
-    let w: Vec<f64> = vt
+    let d: Vec<Complex<f64>> = flat(test)
         .iter()
-        .zip(&vb)
-        .map(|(a, b)| {
-            let v = a + b;
-            if v > 0.0 && v.is_finite() {
-                1.0 / v
-            } else {
-                0.0
-            }
-        })
+        .zip(&flat(base))
+        .map(|(a, b)| a - b)
         .collect();
-    let j0: f64 = d.iter().zip(&w).map(|(d, w)| w * d.norm_sqr()).sum();
+    let white = Whitener::new(test, base);
+    let dw = white.apply(&d);
+    let usable: usize = dw.iter().map(Vec::len).sum();
+    if usable == 0 {
+        return Err(Error::Diagnosis(format!(
+            "{}: no usable line: every FRF value or its covariance is missing (is the test signal in the record?)",
+            test.run
+        )));
+    }
+    // Whitened, each complex value has E|d~|^2 = 1: twice the sum of squares
+    // is chi-square with 2 degrees of freedom per value when nothing changed,
+    // and 2 a^2 / b chi-square(1) for a candidate.
+    let j0: f64 = 2.0 * dw.iter().flatten().map(|z| z.norm_sqr()).sum::<f64>();
     let scores: Vec<(f64, f64)> = bank
         .candidates
         .iter()
-        .map(|(_, s)| {
-            let (a, b) = weighted(&d, s, &w);
-            (
-                if b > 0.0 { a * a / b } else { 0.0 },
-                if b > 0.0 { a / b } else { 0.0 },
-            )
+        .map(|(c, s)| {
+            let (a, b) = weighted(&dw, &white.apply(s));
+            // A shaft zone only loses stiffness: a change of the other sign
+            // is no such fault.
+            let wrong_sign = matches!(c, Suspect::Shaft { .. }) && a <= 0.0;
+            if b > 0.0 && !wrong_sign {
+                (2.0 * a * a / b, a / b)
+            } else {
+                (0.0, 0.0)
+            }
         })
         .collect();
     let best = (0..scores.len())
@@ -345,7 +499,7 @@ pub fn fit(bank: &FrfBank, base: &FrfSet, test: &FrfSet) -> Result<FrfFit> {
             let Ok(s) = bank.change(&suspect, Some(severity)) else {
                 break;
             };
-            let (a, b) = weighted(&d, &s, &w);
+            let (a, b) = weighted(&dw, &white.apply(&s));
             if b <= 0.0 || a <= 0.0 {
                 break;
             }
@@ -359,7 +513,7 @@ pub fn fit(bank: &FrfBank, base: &FrfSet, test: &FrfSet) -> Result<FrfFit> {
     Ok(FrfFit {
         run: test.run.clone(),
         j0,
-        n_values: d.len(),
+        n_values: usable,
         delta_j: scores[best].0,
         threshold,
         detected,

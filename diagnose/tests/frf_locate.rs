@@ -5,7 +5,7 @@
 
 use diagnose::frf_locate::{baseline, default_outputs, fit, FrfBank, FrfSet};
 use diagnose::signature::{faulty_rotor, Component, Suspect};
-use nalgebra::Complex;
+use nalgebra::{Complex, DMatrix};
 use rotor_core::fault::Axis;
 use rotor_core::spec::Segment;
 use rotor_core::stepper::Ordering;
@@ -15,10 +15,21 @@ fn set(name: &str, bank: &FrfBank, rotor: &RotorSpec) -> FrfSet {
     let flat = bank.response(rotor).unwrap();
     let n = bank.freq_hz.len();
     let h: Vec<Vec<Complex<f64>>> = flat.chunks(n).map(<[_]>::to_vec).collect();
-    // A measurement with 1 % relative standard deviation per line.
-    let var = h
-        .iter()
-        .map(|r| r.iter().map(|z| 1e-4 * z.norm_sqr()).collect())
+    // A measurement with 1 % relative standard deviation per value, the
+    // outputs' errors independent.
+    let cov = (0..n)
+        .map(|k| {
+            DMatrix::from_fn(h.len(), h.len(), |a, b| {
+                Complex::new(
+                    if a == b {
+                        1e-4 * h[a][k].norm_sqr()
+                    } else {
+                        0.0
+                    },
+                    0.0,
+                )
+            })
+        })
         .collect();
     FrfSet {
         run: name.into(),
@@ -26,7 +37,7 @@ fn set(name: &str, bank: &FrfBank, rotor: &RotorSpec) -> FrfSet {
         outputs: bank.outputs.clone(),
         freq_hz: bank.freq_hz.clone(),
         h,
-        var,
+        cov,
     }
 }
 
@@ -40,7 +51,7 @@ fn bank() -> FrfBank {
         outputs: default_outputs(0),
         freq_hz,
         h: Vec::new(),
-        var: Vec::new(),
+        cov: Vec::new(),
     };
     FrfBank::build(
         &RotorSpec::default(),

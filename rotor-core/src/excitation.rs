@@ -114,6 +114,11 @@ const MAX_PRBS_ORDER: u32 = 20;
 /// Peak search grid of the multisine: points per cycle of its highest line.
 const PEAK_GRID_PER_CYCLE: usize = 16;
 const MAX_PEAK_GRID: usize = 1 << 20;
+/// Most multisine lines, and the highest harmonic whose peak the grid
+/// still resolves with [`PEAK_GRID_PER_CYCLE`] points per cycle: bounds on
+/// the work at initialization (lines x grid sines) and on the peak's error.
+const MAX_LINES: u32 = 10_000;
+const MAX_HARMONIC: u64 = (MAX_PEAK_GRID / PEAK_GRID_PER_CYCLE) as u64;
 
 impl ExcitationSpec {
     /// Checks the values; `current_limit_a` is the largest current the
@@ -185,8 +190,24 @@ impl ExcitationSpec {
         }
         match self.kind {
             ExcitationKind::Multisine => {
-                if self.lines == 0 {
-                    return Err(RotorError::invalid("excitation_lines", 0, "must be >= 1"));
+                if self.lines == 0 || self.lines > MAX_LINES {
+                    return Err(RotorError::invalid(
+                        "excitation_lines",
+                        self.lines,
+                        format!("must be 1..={MAX_LINES}"),
+                    ));
+                }
+                if let Some((_, hi)) = self.harmonic_range() {
+                    if hi > MAX_HARMONIC {
+                        return Err(RotorError::invalid(
+                            "excitation_period_s",
+                            self.period_s,
+                            format!(
+                                "the band's top line is harmonic {hi} of 1/period; at most {MAX_HARMONIC} (shorten the period or lower excitation_f_max_hz = {})",
+                                self.f_max_hz
+                            ),
+                        ));
+                    }
                 }
                 if self.harmonic_range().is_none() {
                     return Err(RotorError::invalid(
@@ -278,11 +299,13 @@ fn multisine(spec: &ExcitationSpec) -> Wave {
     let count = hi - lo + 1;
     let mut harmonics: Vec<u64> = if count <= spec.lines as u64 {
         (lo..=hi).collect()
+    } else if spec.lines == 1 {
+        vec![lo]
     } else {
         // Log-spaced harmonics: equal lines per decade, as the resonances of
         // a rotor are spread over decades; rounding merges some at the low end.
         let (a, b) = ((lo as f64).ln(), (hi as f64).ln());
-        let n = spec.lines.max(2) as usize;
+        let n = spec.lines as usize;
         (0..n)
             .map(|j| (a + (b - a) * j as f64 / (n - 1) as f64).exp().round() as u64)
             .map(|k| k.clamp(lo, hi))
@@ -392,6 +415,9 @@ impl Generator {
         let s = &self.spec;
         // Position in the period, in periods: [0, 1).
         let x = frac(t / s.period_s);
+        // A period's start computed as k h can land an ulp below the
+        // period's end: it is the start.
+        let x = if x > 1.0 - 1e-9 { 0.0 } else { x };
         match &self.wave {
             Wave::Off => 0.0,
             Wave::Multisine {
@@ -622,6 +648,17 @@ mod tests {
         })
         .contains("excitation_period_s"));
         assert!(e(ExcitationSpec { lines: 0, ..base }).contains("excitation_lines"));
+        assert!(e(ExcitationSpec {
+            lines: 10_001,
+            ..base
+        })
+        .contains("1..=10000"));
+        let fine = ExcitationSpec {
+            period_s: 200.0,
+            f_max_hz: 1500.0,
+            ..base
+        };
+        assert!(e(fine).contains("at most 65536"));
         let narrow = ExcitationSpec {
             f_min_hz: 10.2,
             f_max_hz: 10.8,

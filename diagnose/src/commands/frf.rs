@@ -239,7 +239,7 @@ fn draw(path: &Path, r: &RunFrf) -> Result<()> {
     if fr.is_empty() {
         return Err(Error::data(path, "no lines to plot"));
     }
-    let (x0, x1) = plot::log_range(fr.iter().copied(), 0.05);
+    let (x0, x1) = plot::log_range(fr.iter().copied(), 1.2);
     let root = SVGBackend::new(path, (1000, 1000)).into_drawing_area();
     root.fill(&WHITE).map_err(&pe)?;
     let root = root

@@ -61,6 +61,22 @@ pub fn locate(args: &Args) -> Result<Vec<(FrfFit, Option<String>)>> {
     let step = side
         .step_s
         .ok_or_else(|| Error::data(&first.path, "the sidecar has no `scenario.step_s`"))?;
+    // The bank is one sampled loop: every run must share its step and order.
+    for r in base_runs.iter().chain(&tests) {
+        let same = r
+            .sidecar
+            .as_ref()
+            .is_some_and(|x| x.step_s == Some(step) && x.ordering == side.ordering);
+        if !same {
+            return Err(Error::data(
+                &r.path,
+                format!(
+                    "another loop than {}'s (step_s {step} s, {:?}): the FRFs of different steps or exchange orders differ by themselves",
+                    first.name, side.ordering
+                ),
+            ));
+        }
+    }
     let mut rotor = args.common.spec()?;
     if let Some(p) = &side.plant {
         // The running speed is measured on a machine; the rest is the model's.

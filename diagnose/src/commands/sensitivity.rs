@@ -142,7 +142,15 @@ fn axis_sensitivity(run: &Run, m: &Measured, max_rel: f64) -> Result<AxisSensiti
     let sys = system_of(run)?;
     let est = &m.estimate;
     let freqs = m.freq_hz();
-    let model = model_response(run, &sys, m, &freqs)?.expect("input is an injected current");
+    let model = model_response(run, &sys, m, &freqs)?.ok_or_else(|| {
+        Error::data(
+            &run.path,
+            format!(
+                "the sidecar's test signal `{}` is not an injected current (controller.injected_<axis>)",
+                m.input
+            ),
+        )
+    })?;
     let mut best: Option<(f64, usize)> = None;
     let mut graded = 0;
     let mut inside = 0;
@@ -275,7 +283,7 @@ pub fn render(axes: &[AxisSensitivity], confidence: f64) -> String {
 fn draw(path: &Path, axes: &[AxisSensitivity]) -> Result<()> {
     let pe = plot::err(path);
     let xs = axes.iter().flat_map(|a| a.curve.iter().map(|c| c.0));
-    let (x0, x1) = plot::log_range(xs, 0.05);
+    let (x0, x1) = plot::log_range(xs, 1.2);
     let ymax = axes
         .iter()
         .flat_map(|a| a.curve.iter().map(|c| c.1))

@@ -19,7 +19,10 @@
 
 use crate::closed_loop::{LoopSignal, Plant};
 use crate::controller::{ControllerStateSpace, AXES};
-use crate::discrete::{plant_step, ControllerStep, NoiseSpec, Unbalance};
+use crate::discrete::{
+    check_step_limit, controller_step_limit, plant_step, plant_step_limit, ControllerStep,
+    NoiseSpec, Unbalance,
+};
 use crate::error::{Result, RotorError};
 use crate::stepper::Ordering;
 use nalgebra::{Complex, DMatrix};
@@ -61,7 +64,10 @@ pub fn injection_loop(
         disc_intensity_m2_s: 0.0,
         disc_velocity_intensity_m2_per_s: 0.0,
     };
-    let p = plant_step(plant, &[Unbalance::default(); 4], &quiet, h)?;
+    let none = [Unbalance::default(); 4];
+    check_step_limit(h, plant_step_limit(plant, &none, &quiet), "plant")?;
+    check_step_limit(h, controller_step_limit(ctrl), "controller")?;
+    let p = plant_step(plant, &none, &quiet, h)?;
     let cs = ControllerStep::new(ctrl, h)?;
     let (np, nc) = (plant.n_states(), ctrl.a.nrows());
     let n = np + nc;
@@ -182,6 +188,14 @@ mod tests {
                     .map(|k| (s[(0, k)] - 1.0 / (1.0 + l[k])).norm() / (1.0 / (1.0 + l[k])).norm())
                     .fold(0.0, f64::max);
                 eprintln!("h = {h:e} {ordering:?}: largest relative difference {err:.2e}");
+                if h == 1e-4 {
+                    // What docs/excitation.md states: Gauss-Seidel within
+                    // 0.16 %, Jacobi (one more step of delay) 7.5 % off.
+                    match ordering {
+                        Ordering::GaussSeidel => assert!(err < 2e-3, "{err}"),
+                        Ordering::Jacobi => assert!(err > 0.05 && err < 0.1, "{err}"),
+                    }
+                }
                 if ordering == Ordering::GaussSeidel {
                     assert!(err < last, "h = {h}: {err} not below {last}");
                     last = err;
