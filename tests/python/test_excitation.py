@@ -109,7 +109,7 @@ def test_bad_requests_name_the_problem(iso_test, tmp_path):
     r = diagnose("frf", str(run), "--input", "controller.injected_y1", "--output", "d2_y", check=False)
     assert r.returncode == 2 and "d2_y" in r.stderr and "panicked" not in r.stderr
     r = diagnose("frf", str(run), "--input", "controller.injected_y1", "--output", "bearing_y1", "--segment", "0.3333", check=False)
-    assert r.returncode == 2 and "--segment" in r.stderr and "whole number of the test signal.s periods" in r.stderr
+    assert r.returncode == 2 and "--segment" in r.stderr and "whole number of the test signal's periods" in r.stderr
     # A passive run has no test signal.
     passive = _cosim.scenario(tmp_path / "p.toml", duration_s=1.0, format="csv", record=["bearing_*", "current_*"])
     _cosim.run("run", passive, "--out", tmp_path / "p")
