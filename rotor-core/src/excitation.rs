@@ -119,6 +119,8 @@ const MAX_PEAK_GRID: usize = 1 << 20;
 /// the work at initialization (lines x grid sines) and on the peak's error.
 const MAX_LINES: u32 = 10_000;
 const MAX_HARMONIC: u64 = (MAX_PEAK_GRID / PEAK_GRID_PER_CYCLE) as u64;
+/// Sine evaluations the peak search may take (about a second).
+const MAX_PEAK_WORK: u64 = 200_000_000;
 
 impl ExcitationSpec {
     /// Checks the values; `current_limit_a` is the largest current the
@@ -197,7 +199,19 @@ impl ExcitationSpec {
                         format!("must be 1..={MAX_LINES}"),
                     ));
                 }
-                if let Some((_, hi)) = self.harmonic_range() {
+                if let Some((lo, hi)) = self.harmonic_range() {
+                    let lines = (hi - lo + 1).min(self.lines as u64);
+                    let grid = (PEAK_GRID_PER_CYCLE as u64 * hi).clamp(1024, MAX_PEAK_GRID as u64);
+                    if hi <= MAX_HARMONIC && lines * grid > MAX_PEAK_WORK {
+                        return Err(RotorError::invalid(
+                            "excitation_lines",
+                            self.lines,
+                            format!(
+                                "{lines} lines up to harmonic {hi} need {} sine evaluations to find the peak (at most {MAX_PEAK_WORK:e}): fewer lines or a shorter period",
+                                lines * grid
+                            ),
+                        ));
+                    }
                     if hi > MAX_HARMONIC {
                         return Err(RotorError::invalid(
                             "excitation_period_s",
@@ -659,6 +673,14 @@ mod tests {
             ..base
         };
         assert!(e(fine).contains("at most 65536"));
+        let heavy = ExcitationSpec {
+            period_s: 60.0,
+            f_min_hz: 1.0,
+            f_max_hz: 1000.0,
+            lines: 10_000,
+            ..base
+        };
+        assert!(e(heavy).contains("sine evaluations"));
         let narrow = ExcitationSpec {
             f_min_hz: 10.2,
             f_max_hz: 10.8,

@@ -123,7 +123,8 @@ class Target:
                     out.append(real_value(self.rng))
             elif kind == "int":
                 if v and r < 0.6 and v.get("min") is not None:
-                    lo, hi = int(v["min"]), int(v["max"])
+                    lo = int(v["min"])
+                    hi = int(v["max"]) if v.get("max") is not None else lo + 8
                     out.append(self.rng.randint(lo, min(hi, lo + 8)))
                 else:
                     out.append(self.rng.choice(INTS))
