@@ -201,10 +201,7 @@ pub fn describe(case: &Case) -> serde_json::Value {
         return serde_json::Value::Null;
     };
     let spec = x.spec(case.seed).ok();
-    let lines: Vec<f64> = spec
-        .and_then(|s| s.generator(s.amplitude_a.max(f64::MIN_POSITIVE)).ok())
-        .map(|g| g.lines_hz())
-        .unwrap_or_default();
+    let lines: Vec<f64> = spec.map(|s| s.lines_hz()).unwrap_or_default();
     serde_json::json!({
         "axis": x.axis,
         "kind": x.kind,

@@ -4,7 +4,8 @@
 //! the model's response of the same sampled loop beside them.
 
 use nalgebra::Complex;
-use rotor_core::analysis::injection::injection_loop;
+use rotor_core::analysis::injection::{injection_loop, InjectionLoop};
+use rotor_core::closed_loop::Plant;
 use rotor_core::controller::{ControllerSpec, AXES};
 use rotor_core::{Model, RotorAmbSystem, RotorSpec};
 
@@ -124,18 +125,9 @@ pub fn measure(
         }
     };
     let skip_s = segmenting.skip_s.unwrap_or(default_skip);
-    let samples = segment_s / dt;
-    let segment = samples.round();
-    if !(segment >= 4.0 && (samples - segment).abs() < 1e-6) {
-        return Err(Error::data(
-            &run.path,
-            format!(
-                "segment {segment_s} s is not a whole number (>= 4) of samples of dt = {dt:e} s"
-            ),
-        ));
-    }
+    let segment = whole_samples(run, "segment", segment_s, dt)?;
     let opts = FrfOptions {
-        segment_samples: segment as usize,
+        segment_samples: segment,
         skip_samples: (skip_s / dt).round() as usize,
         window,
         confidence: segmenting.confidence,
@@ -167,6 +159,20 @@ pub fn measure(
         window,
         test,
     })
+}
+
+/// `seconds` as a whole number (>= 4) of samples of `dt`, or an error naming
+/// `what` (a segment, the test period) and the values.
+pub fn whole_samples(run: &Run, what: &str, seconds: f64, dt: f64) -> Result<usize> {
+    let samples = seconds / dt;
+    let whole = samples.round();
+    if !(whole >= 4.0 && (samples - whole).abs() < 1e-6) {
+        return Err(Error::data(
+            &run.path,
+            format!("{what} {seconds} s is not a whole number (>= 4) of samples of dt = {dt:e} s"),
+        ));
+    }
+    Ok(whole as usize)
 }
 
 /// The axis an injected-current signal name belongs to (`injected_<axis>`,
@@ -211,6 +217,21 @@ pub fn model_response(
     m: &Measured,
     freq_hz: &[f64],
 ) -> Result<Option<Vec<Complex<f64>>>> {
+    let Some((_, lp)) = model_loop(run, sys, m)? else {
+        return Ok(None);
+    };
+    let r = lp.response(freq_hz)?;
+    Ok(Some(r.row(0).iter().copied().collect()))
+}
+
+/// The run's sampled loop with `m`'s input as the injection and its output
+/// as the one output, with the plant it was built from (`None` when the
+/// input is not an injected current).
+pub fn model_loop(
+    run: &Run,
+    sys: &RotorAmbSystem,
+    m: &Measured,
+) -> Result<Option<(Plant, InjectionLoop)>> {
     let Some(axis) = injected_axis(&m.input) else {
         return Ok(None);
     };
@@ -225,6 +246,5 @@ pub fn model_response(
     let out = m.output.rsplit('.').next().unwrap_or(&m.output).to_string();
     let lp = injection_loop(&plant, &sys.controller(), side.ordering, h, axis, &[out])
         .map_err(|e| Error::data(&run.path, format!("model of {}: {e}", m.output)))?;
-    let r = lp.response(freq_hz)?;
-    Ok(Some(r.row(0).iter().copied().collect()))
+    Ok(Some((plant, lp)))
 }

@@ -24,7 +24,7 @@ use serde::Serialize;
 
 use crate::data::{ReadOptions, Run};
 use crate::error::{Error, Result};
-use crate::excitation::test_signal;
+use crate::excitation::{test_signal, whole_samples};
 use crate::signature::{
     faulty_rotor, shaft_grid, Component, Suspect, CANDIDATE_XI, ORACLE_ELEMENTS,
 };
@@ -92,17 +92,7 @@ pub fn measure_set(run: &Run, read: &ReadOptions, outputs: Option<&[String]>) ->
         Ok(())
     })?;
     let dt = axis_t.dt;
-    let seg = (t.period_s / dt).round();
-    if !(seg >= 4.0 && (t.period_s / dt - seg).abs() < 1e-6) {
-        return Err(Error::data(
-            &run.path,
-            format!(
-                "test period {} s is not a whole number of samples of dt = {dt:e} s",
-                t.period_s
-            ),
-        ));
-    }
-    let seg = seg as usize;
+    let seg = whole_samples(run, "test period", t.period_s, dt)?;
     let skip = (t.settle_periods as f64 * t.period_s / dt).round() as usize;
     let periods = cols[0].len().saturating_sub(skip) / seg;
     if periods < 3 {

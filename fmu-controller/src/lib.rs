@@ -359,16 +359,11 @@ impl AmbController {
         self.excitation_a[axis] + generated
     }
 
-    fn currents(&self) -> [f64; 4] {
-        let mut i = self
-            .stepper
-            .as_ref()
-            .map(|s| s.currents_a())
-            .unwrap_or([0.0; 4]);
-        for (axis, i) in i.iter_mut().enumerate() {
-            *i += self.injected(axis);
-        }
-        i
+    /// `current_<axis>`: the controller's current plus `injected_<axis>`
+    /// (the generator is evaluated for its own axis only).
+    fn current(&self, axis: usize) -> f64 {
+        let control = self.stepper.as_ref().map_or(0.0, |s| s.currents_a()[axis]);
+        control + self.injected(axis)
     }
 
     fn generator(&self) -> Result<Generator, ModelError> {
@@ -423,7 +418,7 @@ impl FmuModel for AmbController {
     fn get_f64(&self, r: ValueReference) -> Result<f64, ModelError> {
         // The outputs a master reads every step first.
         if (vr::CURRENT..vr::CURRENT + 4).contains(&r) {
-            return Ok(self.currents()[(r - vr::CURRENT) as usize]);
+            return Ok(self.current((r - vr::CURRENT) as usize));
         }
         Ok(match r {
             r if (vr::INJECTED..vr::INJECTED + 4).contains(&r) => {

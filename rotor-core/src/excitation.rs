@@ -308,24 +308,49 @@ pub struct Generator {
     wave: Wave,
 }
 
-fn multisine(spec: &ExcitationSpec) -> Wave {
-    let (lo, hi) = spec.harmonic_range().expect("validated");
-    let count = hi - lo + 1;
-    let mut harmonics: Vec<u64> = if count <= spec.lines as u64 {
-        (lo..=hi).collect()
-    } else if spec.lines == 1 {
-        vec![lo]
-    } else {
-        // Log-spaced harmonics: equal lines per decade, as the resonances of
-        // a rotor are spread over decades; rounding merges some at the low end.
-        let (a, b) = ((lo as f64).ln(), (hi as f64).ln());
-        let n = spec.lines as usize;
-        (0..n)
-            .map(|j| (a + (b - a) * j as f64 / (n - 1) as f64).exp().round() as u64)
-            .map(|k| k.clamp(lo, hi))
+impl ExcitationSpec {
+    /// The harmonics of `1/period` a multisine plays (empty for the other
+    /// kinds or without a harmonic in the band).
+    fn harmonics(&self) -> Vec<u64> {
+        let Some((lo, hi)) = self.harmonic_range() else {
+            return Vec::new();
+        };
+        if self.kind != ExcitationKind::Multisine {
+            return Vec::new();
+        }
+        let count = hi - lo + 1;
+        let mut harmonics: Vec<u64> = if count <= self.lines as u64 {
+            (lo..=hi).collect()
+        } else if self.lines == 1 {
+            vec![lo]
+        } else {
+            // Log-spaced harmonics: equal lines per decade, as the resonances
+            // of a rotor are spread over decades; rounding merges some at the
+            // low end.
+            let (a, b) = ((lo as f64).ln(), (hi as f64).ln());
+            let n = self.lines as usize;
+            (0..n)
+                .map(|j| (a + (b - a) * j as f64 / (n - 1) as f64).exp().round() as u64)
+                .map(|k| k.clamp(lo, hi))
+                .collect()
+        };
+        harmonics.dedup();
+        harmonics
+    }
+
+    /// The frequencies [Hz] a multisine puts power on (empty for the other
+    /// kinds, whose power spreads over every harmonic of `1/period` in the
+    /// band); needs no generator, so no peak search.
+    pub fn lines_hz(&self) -> Vec<f64> {
+        self.harmonics()
+            .iter()
+            .map(|&k| k as f64 / self.period_s)
             .collect()
-    };
-    harmonics.dedup();
+    }
+}
+
+fn multisine(spec: &ExcitationSpec) -> Wave {
+    let harmonics = spec.harmonics();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.seed);
     let phases: Vec<f64> = harmonics
         .iter()
@@ -352,58 +377,40 @@ fn multisine(spec: &ExcitationSpec) -> Wave {
 }
 
 /// Feedback taps (bit numbers from 1 at the least significant end) of
-/// maximum-length shift registers shifting left.
-fn prbs_taps(n: u32) -> (u32, u32) {
+/// maximum-length shift registers shifting left, two or four per register.
+fn prbs_taps(n: u32) -> &'static [u32] {
     match n {
-        2 => (2, 1),
-        3 => (3, 2),
-        4 => (4, 3),
-        5 => (5, 3),
-        6 => (6, 5),
-        7 => (7, 6),
-        8 => (8, 6), // with taps 5, 4 (four-tap register)
-        9 => (9, 5),
-        10 => (10, 7),
-        11 => (11, 9),
-        12 => (12, 11), // with taps 10, 4
-        13 => (13, 12), // with taps 11, 8
-        14 => (14, 13), // with taps 12, 2
-        15 => (15, 14),
-        16 => (16, 15), // with taps 13, 4
-        17 => (17, 14),
-        18 => (18, 11),
-        19 => (19, 18), // with taps 17, 14
-        _ => (20, 17),
-    }
-}
-
-/// Extra taps of the registers that need four.
-fn prbs_extra_taps(n: u32) -> Option<(u32, u32)> {
-    match n {
-        8 => Some((5, 4)),
-        12 => Some((10, 4)),
-        13 => Some((11, 8)),
-        14 => Some((12, 2)),
-        16 => Some((13, 4)),
-        19 => Some((17, 14)),
-        _ => None,
+        2 => &[2, 1],
+        3 => &[3, 2],
+        4 => &[4, 3],
+        5 => &[5, 3],
+        6 => &[6, 5],
+        7 => &[7, 6],
+        8 => &[8, 6, 5, 4],
+        9 => &[9, 5],
+        10 => &[10, 7],
+        11 => &[11, 9],
+        12 => &[12, 11, 10, 4],
+        13 => &[13, 12, 11, 8],
+        14 => &[14, 13, 12, 2],
+        15 => &[15, 14],
+        16 => &[16, 15, 13, 4],
+        17 => &[17, 14],
+        18 => &[18, 11],
+        19 => &[19, 18, 17, 14],
+        _ => &[20, 17],
     }
 }
 
 fn prbs(spec: &ExcitationSpec) -> Wave {
     let n = spec.prbs_order();
     let len = (1u64 << n) - 1;
-    let (a, b) = prbs_taps(n);
-    let extra = prbs_extra_taps(n);
-    let bit = |s: u32, t: u32| (s >> (t - 1)) & 1;
+    let taps = prbs_taps(n);
     let mask = len as u32;
     let mut state = (spec.seed % len) as u32 + 1;
     let bits = (0..len)
         .map(|_| {
-            let mut fb = bit(state, a) ^ bit(state, b);
-            if let Some((c, d)) = extra {
-                fb ^= bit(state, c) ^ bit(state, d);
-            }
+            let fb = taps.iter().fold(0, |fb, &t| fb ^ ((state >> (t - 1)) & 1));
             let out = (state & 1) as u8;
             state = ((state << 1) | fb) & mask;
             out
@@ -473,13 +480,7 @@ impl Generator {
     /// kinds, whose power spreads over every harmonic of `1/period` in the
     /// band).
     pub fn lines_hz(&self) -> Vec<f64> {
-        match &self.wave {
-            Wave::Multisine { harmonics, .. } => harmonics
-                .iter()
-                .map(|&k| k as f64 / self.spec.period_s)
-                .collect(),
-            _ => Vec::new(),
-        }
+        self.spec.lines_hz()
     }
 
     /// Whether it plays anything.

@@ -8,17 +8,15 @@
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
-use rotor_core::analysis::injection::injection_loop;
 use rotor_core::controller::AXES;
-use rotor_core::margins::{log_grid, IsoZone};
-use rotor_core::Model;
+use rotor_core::margins::{axis_margins, log_grid, loop_response, IsoZone};
 use serde::Serialize;
 use serde_json::json;
 
 use crate::common::{check_svg_path, emit, emit_json};
 use crate::data::{runs_at, Run};
 use crate::error::{Error, Result};
-use crate::excitation::{measure, model_response, system_of, test_signal, Measured, Segmenting};
+use crate::excitation::{measure, model_loop, system_of, test_signal, Measured, Segmenting};
 use crate::plot;
 use crate::runargs::ColumnArgs;
 use crate::table::{f, Table};
@@ -142,7 +140,7 @@ fn axis_sensitivity(run: &Run, m: &Measured, max_rel: f64) -> Result<AxisSensiti
     let sys = system_of(run)?;
     let est = &m.estimate;
     let freqs = m.freq_hz();
-    let model = model_response(run, &sys, m, &freqs)?.ok_or_else(|| {
+    let (plant, lp) = model_loop(run, &sys, m)?.ok_or_else(|| {
         Error::data(
             &run.path,
             format!(
@@ -151,6 +149,7 @@ fn axis_sensitivity(run: &Run, m: &Measured, max_rel: f64) -> Result<AxisSensiti
             ),
         )
     })?;
+    let model: Vec<_> = lp.response(&freqs)?.row(0).iter().copied().collect();
     let mut best: Option<(f64, usize)> = None;
     let mut graded = 0;
     let mut inside = 0;
@@ -179,18 +178,16 @@ fn axis_sensitivity(run: &Run, m: &Measured, max_rel: f64) -> Result<AxisSensiti
         )
     })?;
     let r = est.ci_radius[k];
-    // The continuous loop, as `diagnose controller` grades it.
-    let speed = sys.spec.operation.speed_rad_s;
+    // The continuous loop of this axis, on the grid `diagnose controller`
+    // grades it on.
     let w = log_grid(1.0, 2e5, 6000);
-    let margins = sys.margins(Model::Full, speed, &w)?;
-    let cont = margins[axis].margins;
+    let cont = axis_margins(
+        AXES[axis],
+        &w,
+        &loop_response(&plant, &sys.controller(), axis, &w),
+    );
     // The sampled loop over its whole band up to Nyquist.
-    let side = run.sidecar.as_ref().expect("system_of needs the sidecar");
-    let h = side.step_s.expect("model_response needs the step");
-    let plant = sys.plant(Model::Full, speed)?;
-    let name = format!("current_{}", test.axis);
-    let lp = injection_loop(&plant, &sys.controller(), side.ordering, h, axis, &[name])?;
-    let grid: Vec<f64> = log_grid(1.0, 0.45 / h, 3000);
+    let grid: Vec<f64> = log_grid(1.0, 0.45 / lp.h, 3000);
     let s_model = lp.response(&grid)?;
     let (mut sampled, mut model_curve) = (0.0f64, Vec::new());
     for (j, fz) in grid.iter().enumerate() {
