@@ -51,11 +51,25 @@ pub fn ensure_venv(root: &Path) -> Result<PathBuf, String> {
     Ok(python)
 }
 
+/// Prints the free space where the build and the tests write: the tests need
+/// a few GiB (the FMUs, two build profiles, the records of the Python tests),
+/// and a full disk shows up as scattered "No space left on device" errors.
+fn disk_space(root: &Path) {
+    if let Ok(out) = Command::new("df")
+        .args(["-h", "."])
+        .current_dir(root)
+        .output()
+    {
+        print!("{}", String::from_utf8_lossy(&out.stdout));
+    }
+}
+
 pub fn run_tests(
     root: &Path,
     target: &Path,
     build_fmus: impl Fn() -> Result<(), String>,
 ) -> Result<(), String> {
+    disk_space(root);
     // Style first: a formatting or lint failure should not wait for the
     // long tests (the README's test command is CI's).
     run(cargo(root).args(["fmt", "--all", "--check"]))?;
@@ -74,10 +88,14 @@ pub fn run_tests(
     run(cargo(root)
         .args(["test", "--release", "--workspace"])
         .env("ROTOR_PYTHON", &python))?;
+    // pytest's temporary files under the target directory, emptied at each
+    // run, not piling up in /tmp (a full /tmp once failed every test there).
+    let basetemp = target.join("pytest");
     let mut pytest = Command::new(&python);
     pytest
         .current_dir(root)
-        .args(["-m", "pytest", "-q", "tests/python"])
+        .args(["-m", "pytest", "-q", "tests/python", "--basetemp"])
+        .arg(&basetemp)
         .env("ROTOR_PYTHON", &python)
         .env("FMU_DIR", target.join("fmu"))
         .env("DIAGNOSE_BIN", target.join("release/diagnose"))
