@@ -64,6 +64,37 @@ def read_csv(path):
     return names[1:], np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
 
 
+def ros2msg_fields(text):
+    """The float64 fields of a ros2msg schema in message order, a nested
+    message's as `outer.inner` (`plant.d1_y`), read independently of
+    diagnose's parser."""
+    sections, current = {"": []}, ""
+    lines = iter(text.splitlines())
+    for line in lines:
+        code = line.split("#")[0].strip()
+        if not code:
+            continue
+        if set(code) == {"="}:
+            current = next(lines).split(":", 1)[1].strip()
+            sections[current] = []
+            continue
+        sections[current].append(code.split()[:2])
+
+    def flatten(section, prefix):
+        for ty, name in sections[section]:
+            if ty == "float64":
+                yield prefix + name
+            else:  # `pkg/Type` in a field, `pkg/msg/Type` in its definition's header
+                yield from flatten(ty.replace("/", "/msg/"), prefix + name + ".")
+    return list(flatten("", ""))
+
+
+def _attr(obj, dotted):
+    for part in dotted.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
 def read_mcap(path):
     """{topic: (times, log_times, {field: array})}, schemas {topic: dict for
     JSON Schema, or the ros2msg text}, metadata {name: dict}, columns
@@ -86,10 +117,8 @@ def read_mcap(path):
                 if schema.id not in decoders:
                     decoders[schema.id] = factory.decoder_for(channel.message_encoding, schema)
                 decoded = decoders[schema.id](message.data)
-                text = schema.data.decode()
-                names = [line.split("#")[0].split()[1] for line in text.splitlines()
-                         if line.split("#")[0].strip()]
-                values = {k: getattr(decoded, k) for k in names}
+                names = ros2msg_fields(schema.data.decode())
+                values = {k: _attr(decoded, k) for k in names}
                 fields = [k for k in names if k != "time"]
             if channel.topic not in schemas:
                 schemas[channel.topic] = json.loads(schema.data) if schema.encoding == "jsonschema" else schema.data.decode()

@@ -31,7 +31,11 @@ def test_csv_and_mcap_hold_identical_values(result):
     names, csv = _cosim.read_csv(result / "agree.csv")
     topics, _, _, columns = _cosim.read_mcap(result / "agree.mcap")
     assert set(columns) == set(names)
-    assert columns["current_y1"] == ("/controller", "current_y1") and columns["plant.current_y1"] == ("/plant", "current_y1")
+    if "/cosim" in topics:  # binary: one channel, one nested message per FMU
+        assert columns["current_y1"] == ("/cosim", "controller.current_y1")
+        assert columns["plant.current_y1"] == ("/cosim", "plant.current_y1")
+    else:
+        assert columns["current_y1"] == ("/controller", "current_y1") and columns["plant.current_y1"] == ("/plant", "current_y1")
     assert csv.shape == (251, len(names) + 1)  # t = 0 and every 2nd of 500 steps
     # t_k = k * h computed as k as f64 * h, here with k = 0, 2, 4, ...
     assert np.array_equal(csv[:, 0], np.arange(0, 501, 2) * 1e-4)
@@ -54,17 +58,21 @@ def test_csv_header_follows_fmpy(result):
 
 def test_mcap_schemas_and_metadata(result):
     topics, schemas, metadata, _ = _cosim.read_mcap(result / "agree.mcap")
-    assert set(topics) == {"/plant", "/controller"}
+    binary = isinstance(next(iter(schemas.values())), str)
+    assert set(topics) == ({"/cosim"} if binary else {"/plant", "/controller"})
     for topic, schema in schemas.items():
-        if isinstance(schema, str):  # ros2msg: float64 fields, units in the comments
-            lines = [line for line in schema.splitlines() if line.split("#")[0].strip()]
-            assert all(line.split()[0] == "float64" for line in lines)
-            assert [line.split()[1] for line in lines] == ["time", *topics[topic][2]]
+        if isinstance(schema, str):  # ros2msg: float64 fields, units in the comments, one nested message per FMU
+            lines = [line.split("#")[0].split() for line in schema.splitlines() if line.split("#")[0].strip()]
+            assert lines[:3] == [["float64", "time"], ["cosim/Plant", "plant"], ["cosim/Controller", "controller"]]
+            fields = [k for k in topics[topic][2]]
+            assert _cosim.ros2msg_fields(schema) == ["time", *fields]
+            assert all(f.split(".")[0] in ("plant", "controller") for f in fields)
+            assert all(line[0] == "float64" for line in lines[3:] if not line[0].startswith(("=", "MSG:")))
             continue
         assert schema["type"] == "object"
         assert set(schema["properties"]) == {"time", *topics[topic][2]}
         assert all(p["type"] == "number" for p in schema["properties"].values())
-    d1 = schemas["/plant"]
+    d1 = schemas["/cosim" if binary else "/plant"]
     assert "[m]" in (next(line for line in d1.splitlines() if " d1_y " in line) if isinstance(d1, str)
                      else d1["properties"]["d1_y"]["description"])
     meta = metadata["cosim"]
@@ -101,7 +109,7 @@ def test_sidecar_names_the_true_fault(tmp_path, version):
     key = "guid" if version == 2 else "instantiation_token"
     assert side["fmus"]["controller"][key].startswith("{")
     topics, _, _, _ = _cosim.read_mcap(tmp_path / "f.mcap")
-    assert len(topics["/plant"][0]) == 11
+    assert len(topics["/cosim"][0]) == 11
 
 
 def test_sidecar_places_a_fault_given_by_its_start_and_an_amb_fault(tmp_path):

@@ -1,13 +1,20 @@
-//! MCAP with one channel per FMU (`/plant`, `/controller`), each with a
-//! schema Foxglove decodes so it can plot the fields, plus a `cosim`
-//! metadata record (scenario, seed, GUIDs, true fault). Chunks are written
-//! as they fill, so memory stays constant however long the run.
+//! MCAP records of a run, each with a schema Foxglove decodes so it can
+//! plot the fields, plus a `cosim` metadata record (scenario, seed, GUIDs,
+//! true fault). Chunks are written as they fill, so memory stays constant
+//! however long the run.
 //!
-//! Messages are ROS 2 CDR by default (`mcap_encoding = "cdr"`): the 4-byte
-//! encapsulation header of little-endian CDR, then `time` and every field
-//! as a little-endian f64 (all 8-aligned, so no padding), described by a
-//! `ros2msg` schema (`float64 d1_y  # ... [m]`). `"json"` writes one flat
-//! JSON object per message with a JSON Schema, as before.
+//! Binary by default (`mcap_encoding = "cdr"`): one channel `/cosim`, one
+//! ROS 2 CDR message per recorded time: the 4-byte encapsulation header of
+//! little-endian CDR, then `time` and every field as a little-endian f64
+//! (all 8-aligned, so no padding). Its `ros2msg` schema nests one message
+//! per FMU (`plant`, `controller`: Foxglove plots `/cosim.plant.d1_y`), each
+//! field with its description and unit as a comment. One message per time
+//! step rather than one per FMU halves what MCAP spends on every message
+//! (its index entry, 16 bytes, is not compressed) and the time stamps.
+//!
+//! `"json"` writes the text records as before: one channel per FMU
+//! (`/plant`, `/controller`), one flat JSON object per message with a JSON
+//! Schema.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -23,7 +30,7 @@ use crate::scenario::{Compression, McapEncoding};
 
 struct Channel {
     id: u16,
-    /// (column position, field name as a JSON string literal).
+    /// (column position, field name: a JSON string literal for JSON).
     fields: Vec<(usize, String)>,
 }
 
@@ -53,14 +60,41 @@ fn description(c: &Column) -> String {
     )
 }
 
-/// The `ros2msg` schema: one `float64` per field, `time` first, each with
-/// its description and unit as a comment.
-fn ros2msg(cols: &[&Column]) -> String {
-    let mut s = String::from("# cosim record of one FMU, one message per recorded time\n");
+/// The ROS 2 type of an FMU's part of the record, as a field names it
+/// (`cosim/Plant`, package and type, as in a `.msg` file).
+fn ros2_type(role: Role) -> &'static str {
+    match role {
+        Role::Plant => "cosim/Plant",
+        Role::Controller => "cosim/Controller",
+    }
+}
+
+/// The `ros2msg` schema of the one CDR channel: `time`, then one nested
+/// message per FMU that has recorded columns (`parts`: role, model name,
+/// columns), each a `float64` per field with its description and unit as a
+/// comment, in the layout of ROS 2's concatenated message definitions.
+fn ros2msg(parts: &[(Role, &str, Vec<&Column>)]) -> String {
+    let mut s = String::from("# cosim record of a co-simulation, one message per recorded time\n");
     s.push_str("float64 time  # simulation time [s]\n");
-    for c in cols {
-        let desc = description(c).replace('\n', " ");
-        s.push_str(&format!("float64 {}  # {desc}\n", c.var.name));
+    for (role, model, _) in parts {
+        s.push_str(&format!(
+            "{} {}  # the {} FMU ({model})\n",
+            ros2_type(*role),
+            role.name(),
+            role.name()
+        ));
+    }
+    for (role, _, cols) in parts {
+        s.push_str(&"=".repeat(80));
+        // The definition's own header names it in full: `cosim/msg/Plant`.
+        s.push_str(&format!(
+            "\nMSG: {}\n",
+            ros2_type(*role).replace('/', "/msg/")
+        ));
+        for c in cols {
+            let desc = description(c).replace('\n', " ");
+            s.push_str(&format!("float64 {}  # {desc}\n", c.var.name));
+        }
     }
     s
 }
@@ -80,6 +114,15 @@ fn schema(title: &str, cols: &[&Column]) -> String {
     let required: Vec<&String> = props.keys().collect();
     serde_json::json!({"type": "object", "title": title, "properties": props, "required": required})
         .to_string()
+}
+
+/// Which CSV column each field is (bare names are ambiguous across FMUs).
+fn csv_columns(cols: &[&Column]) -> BTreeMap<String, String> {
+    let headers: Vec<&str> = cols.iter().map(|c| c.header.as_str()).collect();
+    BTreeMap::from([(
+        "csv_columns".to_string(),
+        serde_json::json!(headers).to_string(),
+    )])
 }
 
 impl Mcap {
@@ -107,45 +150,63 @@ impl Mcap {
             .create(BufWriter::with_capacity(1 << 16, file))
             .map_err(io)?;
         let mut channels = Vec::new();
-        for role in Role::BOTH {
-            let cols: Vec<&Column> = columns.iter().filter(|c| c.role == role).collect();
-            if cols.is_empty() {
-                continue;
-            }
-            let model = models[role.index()];
-            let sid = match encoding {
-                McapEncoding::Json => w.add_schema(
-                    &format!("cosim.{model}"),
-                    "jsonschema",
-                    schema(&format!("{} ({model})", role.name()), &cols).as_bytes(),
-                ),
-                McapEncoding::Cdr => w.add_schema(
-                    &format!("cosim/msg/{model}"),
-                    "ros2msg",
-                    ros2msg(&cols).as_bytes(),
-                ),
-            }
-            .map_err(io)?;
-            // Which CSV column each field is (bare names are ambiguous across channels).
-            let headers: Vec<&str> = cols.iter().map(|c| c.header.as_str()).collect();
-            let meta = BTreeMap::from([(
-                "csv_columns".to_string(),
-                serde_json::json!(headers).to_string(),
-            )]);
-            let message_encoding = match encoding {
-                McapEncoding::Json => "json",
-                McapEncoding::Cdr => "cdr",
-            };
-            let id = w
-                .add_channel(sid, &format!("/{}", role.name()), message_encoding, &meta)
-                .map_err(io)?;
-            let fields = columns
+        let parts: Vec<(Role, &str, Vec<&Column>)> = Role::BOTH
+            .into_iter()
+            .map(|role| {
+                let cols: Vec<&Column> = columns.iter().filter(|c| c.role == role).collect();
+                (role, models[role.index()], cols)
+            })
+            .filter(|(_, _, cols)| !cols.is_empty())
+            .collect();
+        // Field positions in the row, in message order (by FMU, as the schema nests them).
+        let position = |role: Role| {
+            columns
                 .iter()
                 .enumerate()
-                .filter(|(_, c)| c.role == role)
-                .map(|(i, c)| (i, serde_json::Value::from(c.var.name.as_str()).to_string()))
-                .collect();
-            channels.push(Channel { id, fields });
+                .filter(move |(_, c)| c.role == role)
+        };
+        match encoding {
+            McapEncoding::Json => {
+                for (role, model, cols) in &parts {
+                    let sid = w
+                        .add_schema(
+                            &format!("cosim.{model}"),
+                            "jsonschema",
+                            schema(&format!("{} ({model})", role.name()), cols).as_bytes(),
+                        )
+                        .map_err(io)?;
+                    let id = w
+                        .add_channel(
+                            sid,
+                            &format!("/{}", role.name()),
+                            "json",
+                            &csv_columns(cols),
+                        )
+                        .map_err(io)?;
+                    let fields = position(*role)
+                        .map(|(i, c)| (i, serde_json::Value::from(c.var.name.as_str()).to_string()))
+                        .collect();
+                    channels.push(Channel { id, fields });
+                }
+            }
+            McapEncoding::Cdr => {
+                let sid = w
+                    .add_schema("cosim/msg/Record", "ros2msg", ros2msg(&parts).as_bytes())
+                    .map_err(io)?;
+                let cols: Vec<&Column> = parts
+                    .iter()
+                    .flat_map(|(_, _, c)| c.iter().copied())
+                    .collect();
+                let id = w
+                    .add_channel(sid, "/cosim", "cdr", &csv_columns(&cols))
+                    .map_err(io)?;
+                let fields = parts
+                    .iter()
+                    .flat_map(|(role, _, _)| position(*role))
+                    .map(|(i, c)| (i, c.var.name.clone()))
+                    .collect();
+                channels.push(Channel { id, fields });
+            }
         }
         w.write_metadata(&Metadata {
             name: "cosim".into(),

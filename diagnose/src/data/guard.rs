@@ -30,6 +30,10 @@ struct Track {
 #[derive(Debug, Clone)]
 pub struct RangeGuard {
     tracks: Vec<Track>,
+    /// The tracks' extremes side by side: most rows set none, and checking
+    /// that over contiguous values costs a fraction of walking the tracks.
+    lo: Vec<f64>,
+    hi: Vec<f64>,
     /// Rows seen, and every how many rows a sample is kept.
     seen: u64,
     stride: u64,
@@ -44,18 +48,29 @@ impl RangeGuard {
         };
         RangeGuard {
             tracks: vec![t; signals],
+            lo: vec![f64::INFINITY; signals],
+            hi: vec![f64::NEG_INFINITY; signals],
             seen: 0,
             stride: 1,
         }
     }
 
     pub fn push(&mut self, row: &super::Row<'_>) {
-        for (tr, &v) in self.tracks.iter_mut().zip(row.values) {
-            if v < tr.min.0 {
-                tr.min = (v, row.at, row.t);
-            }
-            if v > tr.max.0 {
-                tr.max = (v, row.at, row.t);
+        let beyond = row
+            .values
+            .iter()
+            .zip(self.lo.iter().zip(&self.hi))
+            .fold(false, |b, (&v, (&lo, &hi))| b | (v < lo) | (v > hi));
+        if beyond {
+            for (j, (tr, &v)) in self.tracks.iter_mut().zip(row.values).enumerate() {
+                if v < tr.min.0 {
+                    tr.min = (v, row.at, row.t);
+                    self.lo[j] = v;
+                }
+                if v > tr.max.0 {
+                    tr.max = (v, row.at, row.t);
+                    self.hi[j] = v;
+                }
             }
         }
         if self.seen.is_multiple_of(self.stride) {

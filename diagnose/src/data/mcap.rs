@@ -15,13 +15,17 @@
 //! the data-section CRC at its end, so a flipped byte is reported as
 //! damage, not read as a different number.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::io::Read;
 use std::path::Path;
 use std::sync::Arc;
 
-use mcap::sans_io::{LinearReaderOptions, MessageReadEvent, MessageReader};
-use mcap::{Channel, McapError, Message};
+use mcap::read::ChannelAccumulator;
+use mcap::records::op;
+use mcap::records::Record;
+use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+use mcap::{Channel, McapError};
 
 use super::cdr;
 use super::columns::ColumnMap;
@@ -30,7 +34,8 @@ use super::flat_json::{self, Value};
 use super::{Row, RowSink, TimeAxis};
 use crate::error::{Error, Result};
 
-/// Bytes handed to the MCAP reader per read.
+/// Bytes handed to the MCAP reader per read (larger reads measured slower:
+/// the buffer then leaves the CPU's cache between the copy and its use).
 pub const READ_SIZE: usize = 1 << 16;
 /// Largest record accepted (a message of cosim's is a few kB).
 pub const RECORD_LIMIT: usize = 16 << 20;
@@ -62,77 +67,279 @@ pub fn read_from(
 ) -> Result<TimeAxis> {
     let mut messages = Messages::new(path, src);
     let mut rows = Rows::new(path);
-    while let Some(m) = messages.next()? {
-        rows.message(m, messages.count, map, signals, sink)?;
-    }
+    messages.for_each(|m, no| rows.message(m, no, map, signals, sink))?;
     rows.finish(map, signals, sink)
 }
 
-/// The mcap crate's sans-io message reader driven by bounded reads.
+/// The mcap crate's sans-io record reader driven by bounded reads; chunks
+/// are decompressed here, in one call into one buffer kept from chunk to
+/// chunk, and their records walked in place. Messages are handed out
+/// borrowed from that buffer and their header is read in place: at a few
+/// hundred bytes a message, what a general reader spends per message (a
+/// copy, a channel map lookup, a parsed record, a streaming decompressor)
+/// is about half of the reading time.
 struct Messages<'p, R> {
-    path: &'p Path,
     src: R,
-    reader: MessageReader,
+    reader: LinearReader,
+    dec: Decoder<'p>,
+    /// The chunk being read, decompressed.
+    chunk: Vec<u8>,
+    zstd: Option<zstd::bulk::Decompressor<'static>>,
+}
+
+/// What the records read so far have set up.
+struct Decoder<'p> {
+    path: &'p Path,
+    channels: ChannelAccumulator<'static>,
+    /// Bytes read from the file, messages handed out, and whether the data
+    /// end record has gone by (only the summary follows it).
     bytes: u64,
     count: u64,
+    past_data_end: bool,
+    /// The channel of the last message (cosim's binary records have one).
+    last: Option<Arc<Channel<'static>>>,
 }
+
+/// A message as read: its channel, log time [ns] and CDR or JSON payload.
+struct Msg<'a> {
+    channel: Arc<Channel<'static>>,
+    log_time: u64,
+    data: Cow<'a, [u8]>,
+}
+
+/// A message record's fixed part: channel id, sequence, log and publish time.
+const MESSAGE_HEADER: usize = 2 + 4 + 8 + 8;
 
 impl<'p, R: Read> Messages<'p, R> {
     fn new(path: &'p Path, src: R) -> Self {
         let options = LinearReaderOptions::default()
-            .with_validate_chunk_crcs(true)
-            // A chunk's CRC before any of its records is parsed: a corrupt length inside
-            // a chunk is then reported as damage instead of reaching the parser.
-            .with_prevalidate_chunk_crcs(true)
+            // Chunks come whole, compressed: their CRC is checked here before any of their
+            // records is parsed, so a corrupt length inside one is reported as damage.
+            .with_emit_chunks(true)
             .with_validate_data_section_crc(true)
             .with_validate_summary_section_crc(true)
             .with_record_length_limit(RECORD_LIMIT);
         Messages {
-            path,
             src,
-            reader: MessageReader::new_with_options(options),
-            bytes: 0,
-            count: 0,
+            reader: LinearReader::new_with_options(options),
+            dec: Decoder {
+                path,
+                channels: ChannelAccumulator::default(),
+                bytes: 0,
+                count: 0,
+                past_data_end: false,
+                last: None,
+            },
+            chunk: Vec::new(),
+            zstd: None,
         }
     }
 
-    fn next(&mut self) -> Result<Option<Message<'static>>> {
+    /// Calls `f(message, its number from 1)` for every message in file order.
+    fn for_each(&mut self, mut f: impl FnMut(Msg<'_>, u64) -> Result<()>) -> Result<()> {
         while let Some(event) = self.reader.next_event() {
-            match event.map_err(|e| self.mcap_error(e))? {
-                MessageReadEvent::ReadRequest(need) => {
+            let event = match event {
+                Ok(event) => event,
+                Err(e) => return Err(mcap_error(self.dec.path, self.dec.bytes, e)),
+            };
+            match event {
+                LinearReadEvent::ReadRequest(need) => {
                     // At least one byte: a zero-length read would mean end of file.
                     let buf = self.reader.insert(need.clamp(1, READ_SIZE));
                     let n = loop {
                         match self.src.read(buf) {
                             Ok(n) => break n,
                             Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-                            Err(e) => return Err(Error::io(self.path, e)),
+                            Err(e) => return Err(Error::io(self.dec.path, e)),
                         }
                     };
-                    self.bytes += n as u64;
+                    self.dec.bytes += n as u64;
                     self.reader.notify_read(n);
                 }
-                MessageReadEvent::Message(m) => {
-                    self.count += 1;
-                    return Ok(Some(m));
+                LinearReadEvent::Record {
+                    opcode: op::CHUNK,
+                    data,
+                } => {
+                    let records = self.dec.decompress(data, &mut self.chunk, &mut self.zstd)?;
+                    let mut rest = records;
+                    while !rest.is_empty() {
+                        if rest.len() < 9 {
+                            return Err(self.dec.damaged(format!(
+                                "a chunk ends {} bytes into a record's opcode and length",
+                                rest.len()
+                            )));
+                        }
+                        let len = u64::from_le_bytes(rest[1..9].try_into().expect("8 bytes"));
+                        let body = usize::try_from(len).ok().filter(|&l| l <= rest.len() - 9);
+                        let Some(body) = body else {
+                            return Err(self.dec.damaged(format!(
+                                "a record of {len} bytes in a chunk with {} bytes left",
+                                rest.len() - 9
+                            )));
+                        };
+                        self.dec.record(rest[0], &rest[9..9 + body], &mut f)?;
+                        rest = &rest[9 + body..];
+                    }
+                }
+                LinearReadEvent::Record { opcode, data } => {
+                    self.dec.record(opcode, data, &mut f)?
                 }
             }
         }
-        Ok(None)
+        Ok(())
+    }
+}
+
+impl Decoder<'_> {
+    fn damaged(&self, what: impl std::fmt::Display) -> Error {
+        Error::data(
+            self.path,
+            format!(
+                "damaged MCAP (within the first {} bytes): {what}",
+                self.bytes
+            ),
+        )
     }
 
-    fn mcap_error(&self, e: McapError) -> Error {
-        let n = self.bytes;
-        let what = match e {
-            _ if n == 0 => "empty file: not an MCAP record".to_string(),
-            McapError::BadMagic if n <= 8 => "not an MCAP file: it does not start with the MCAP magic bytes".to_string(),
-            McapError::BadMagic => format!("damaged MCAP: bad magic at the end of the file ({n} bytes)"),
-            McapError::UnexpectedEof => format!("truncated MCAP: the file ends inside a record or before the footer, after {n} bytes (an interrupted run or an incomplete copy)"),
-            McapError::UnsupportedCompression(c) => format!("MCAP chunk compression `{c}` is not supported (zstd or none)"),
-            e => format!("damaged MCAP (within the first {n} bytes): {e}"),
+    /// A chunk's records, decompressed into `buf` and checked against the
+    /// chunk's size and CRC.
+    fn decompress<'b>(
+        &self,
+        chunk: &'b [u8],
+        buf: &'b mut Vec<u8>,
+        zstd: &mut Option<zstd::bulk::Decompressor<'static>>,
+    ) -> Result<&'b [u8]> {
+        let (header, data) = match mcap::parse_record(op::CHUNK, chunk) {
+            Ok(Record::Chunk { header, data }) => (header, data),
+            Ok(_) => unreachable!("parse_record gives the opcode's record"),
+            Err(e) => return Err(mcap_error(self.path, self.bytes, e)),
         };
-        Error::data(self.path, what)
+        let size = usize::try_from(header.uncompressed_size)
+            .ok()
+            .filter(|&n| n <= RECORD_LIMIT)
+            .ok_or_else(|| {
+                self.damaged(format!(
+                    "a chunk of {} bytes uncompressed (diagnose reads chunks up to {RECORD_LIMIT} bytes; cosim writes 1 MiB)",
+                    header.uncompressed_size
+                ))
+            })?;
+        let records: &'b [u8] = match header.compression.as_str() {
+            "" => match data {
+                Cow::Borrowed(d) => d,
+                Cow::Owned(_) => unreachable!("an uncompressed chunk is parsed in place"),
+            },
+            "zstd" => {
+                let z = match zstd {
+                    Some(z) => z,
+                    None => zstd.insert(
+                        zstd::bulk::Decompressor::new()
+                            .map_err(|e| self.damaged(format!("zstd: {e}")))?,
+                    ),
+                };
+                buf.clear();
+                buf.reserve(size);
+                z.decompress_to_buffer(&data, buf).map_err(|e| {
+                    self.damaged(format!(
+                        "a zstd chunk that does not decompress to its {size} bytes: {e}"
+                    ))
+                })?;
+                buf
+            }
+            c => {
+                return Err(Error::data(
+                    self.path,
+                    format!("MCAP chunk compression `{c}` is not supported (zstd or none)"),
+                ))
+            }
+        };
+        if records.len() != size {
+            return Err(self.damaged(format!(
+                "a chunk of {} bytes where its header says {size}",
+                records.len()
+            )));
+        }
+        let crc = header.uncompressed_crc;
+        if crc != 0 && crc32fast::hash(records) != crc {
+            return Err(self.damaged(format!(
+                "a chunk whose CRC is {:08x} where its header says {crc:08x}",
+                crc32fast::hash(records)
+            )));
+        }
+        Ok(records)
     }
+
+    /// One record of the data section, inside a chunk or not.
+    fn record(
+        &mut self,
+        opcode: u8,
+        data: &[u8],
+        f: &mut impl FnMut(Msg<'_>, u64) -> Result<()>,
+    ) -> Result<()> {
+        match opcode {
+            op::MESSAGE => {
+                self.count += 1;
+                let count = self.count;
+                if self.past_data_end {
+                    return Err(self.damaged(format!("message {count} after the data end record")));
+                }
+                if data.len() < MESSAGE_HEADER {
+                    return Err(self.damaged(format!(
+                        "message {count}: a record of {} bytes, shorter than its {MESSAGE_HEADER}-byte header",
+                        data.len()
+                    )));
+                }
+                let id = u16::from_le_bytes([data[0], data[1]]);
+                let channel = match &self.last {
+                    Some(c) if c.id == id => c.clone(),
+                    _ => {
+                        let c = self.channels.get(id).ok_or_else(|| {
+                            self.damaged(format!(
+                                "message {count}: channel id {id} was not defined before it"
+                            ))
+                        })?;
+                        self.last = Some(c.clone());
+                        c
+                    }
+                };
+                let m = Msg {
+                    channel,
+                    log_time: u64::from_le_bytes(data[6..14].try_into().expect("8 bytes")),
+                    data: Cow::Borrowed(&data[MESSAGE_HEADER..]),
+                };
+                f(m, count)
+            }
+            op::DATA_END => {
+                self.past_data_end = true;
+                Ok(())
+            }
+            // Schemas and channels before their messages; the summary repeats them.
+            op::SCHEMA | op::CHANNEL if !self.past_data_end => {
+                let added = match mcap::parse_record(opcode, data) {
+                    Ok(Record::Schema { header, data }) => {
+                        self.channels.add_schema_from_slice(header, &data)
+                    }
+                    Ok(Record::Channel(c)) => self.channels.add_channel(c),
+                    Ok(_) => Ok(()),
+                    Err(e) => Err(e),
+                };
+                added.map_err(|e| mcap_error(self.path, self.bytes, e))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// What a reading error of the mcap crate means for a record `n` bytes in.
+fn mcap_error(path: &Path, n: u64, e: McapError) -> Error {
+    let what = match e {
+        _ if n == 0 => "empty file: not an MCAP record".to_string(),
+        McapError::BadMagic if n <= 8 => "not an MCAP file: it does not start with the MCAP magic bytes".to_string(),
+        McapError::BadMagic => format!("damaged MCAP: bad magic at the end of the file ({n} bytes)"),
+        McapError::UnexpectedEof => format!("truncated MCAP: the file ends inside a record or before the footer, after {n} bytes (an interrupted run or an incomplete copy)"),
+        McapError::UnsupportedCompression(c) => format!("MCAP chunk compression `{c}` is not supported (zstd or none)"),
+        e => format!("damaged MCAP (within the first {n} bytes): {e}"),
+    };
+    Error::data(path, what)
 }
 
 /// One channel of the record.
@@ -155,21 +362,44 @@ struct Chan {
 struct CdrLayout {
     fields: Vec<String>,
     time: usize,
+    /// `(schema index, signal)` of the fields read, written straight into the
+    /// row (set once the header is resolved).
+    wanted: Vec<(usize, usize)>,
+}
+
+/// Channel id -> position, without hashing (ids are small numbers).
+#[derive(Default)]
+struct ChannelIndex(Vec<Option<usize>>);
+
+impl ChannelIndex {
+    fn get(&self, id: u16) -> Option<usize> {
+        self.0.get(usize::from(id)).copied().flatten()
+    }
+
+    fn insert(&mut self, id: u16, pos: usize) {
+        let i = usize::from(id);
+        if self.0.len() <= i {
+            self.0.resize(i + 1, None);
+        }
+        self.0[i] = Some(pos);
+    }
 }
 
 /// Turns messages into rows: one message per channel and time.
 struct Rows<'p> {
     path: &'p Path,
     /// Messages of the first row, kept until the channel set is known.
-    first: Vec<(Message<'static>, u64, f64)>,
+    first: Vec<(Msg<'static>, u64, f64)>,
     chans: Vec<Chan>,
     /// Channel id -> position in `chans`.
-    by_id: HashMap<u16, usize>,
+    by_id: ChannelIndex,
     /// Time column and signal columns in the header (after the first row).
     resolved: Option<(usize, Vec<usize>)>,
     needed: Vec<bool>,
     cells: Vec<f64>,
     values: Vec<f64>,
+    /// `(signal, cell)` of the signals a JSON channel fills (through the cells).
+    gather: Vec<(usize, usize)>,
     /// Channels that have published for the row being assembled, and its time.
     have: Vec<bool>,
     filled: usize,
@@ -183,11 +413,12 @@ impl<'p> Rows<'p> {
             path,
             first: Vec::new(),
             chans: Vec::new(),
-            by_id: HashMap::new(),
+            by_id: ChannelIndex::default(),
             resolved: None,
             needed: Vec::new(),
             cells: Vec::new(),
             values: Vec::new(),
+            gather: Vec::new(),
             have: Vec::new(),
             filled: 0,
             row_t: 0.0,
@@ -195,7 +426,7 @@ impl<'p> Rows<'p> {
         }
     }
 
-    fn err(&self, m: &Message<'_>, no: u64, t: Option<f64>, what: impl std::fmt::Display) -> Error {
+    fn err(&self, m: &Msg<'_>, no: u64, t: Option<f64>, what: impl std::fmt::Display) -> Error {
         let at = t.map_or_else(
             || format!("log time {} ns", m.log_time),
             |t| format!("t = {t} s"),
@@ -208,7 +439,7 @@ impl<'p> Rows<'p> {
 
     fn message(
         &mut self,
-        m: Message<'static>,
+        m: Msg<'_>,
         no: u64,
         map: &ColumnMap,
         signals: &[String],
@@ -217,14 +448,18 @@ impl<'p> Rows<'p> {
         if self.resolved.is_none() {
             check_encoding(&m.channel).map_err(|w| self.err(&m, no, None, w))?;
             let t = message_time(&m).map_err(|w| self.err(&m, no, None, w))?;
-            let repeats = self.by_id.contains_key(&m.channel.id);
+            let repeats = self.by_id.get(m.channel.id).is_some();
             let later = self
                 .first
                 .first()
                 .is_some_and(|(_, _, t0)| t0.to_bits() != t.to_bits());
             if !(repeats || later) {
                 self.by_id.insert(m.channel.id, self.first.len());
-                self.first.push((m, no, t));
+                let owned = Msg {
+                    data: Cow::Owned(m.data.into_owned()),
+                    ..m
+                };
+                self.first.push((owned, no, t));
                 return Ok(());
             }
             self.setup(map, signals, sink)?;
@@ -263,6 +498,7 @@ impl<'p> Rows<'p> {
                 cdr: cdr.map(|fields| CdrLayout {
                     time: fields.iter().position(|f| f == "time").expect("checked"),
                     fields,
+                    wanted: Vec::new(),
                 }),
             });
         }
@@ -272,6 +508,26 @@ impl<'p> Rows<'p> {
         for &i in &idx {
             self.needed[i] = true;
         }
+        // A CDR channel writes its signals into the row; the others' go through the cells.
+        let mut by_cdr = vec![false; headers.len()];
+        for ch in &mut self.chans {
+            if let Some(cdr) = &mut ch.cdr {
+                let ti = cdr.time;
+                cdr.wanted.clear();
+                for (j, &cell) in idx.iter().enumerate() {
+                    if let Some(pos) = ch.column.iter().position(|&c| c == cell) {
+                        cdr.wanted.push((pos + usize::from(pos >= ti), j));
+                        by_cdr[cell] = true;
+                    }
+                }
+            }
+        }
+        self.gather = idx
+            .iter()
+            .enumerate()
+            .filter(|&(_, &cell)| !by_cdr[cell])
+            .map(|(j, &cell)| (j, cell))
+            .collect();
         self.cells = vec![f64::NAN; headers.len()];
         self.values = vec![0.0; signals.len()];
         self.have = vec![false; self.chans.len()];
@@ -282,8 +538,8 @@ impl<'p> Rows<'p> {
         Ok(())
     }
 
-    fn publish(&mut self, m: &Message<'_>, no: u64, sink: &mut RowSink<'_>) -> Result<()> {
-        let Some(&c) = self.by_id.get(&m.channel.id) else {
+    fn publish(&mut self, m: &Msg<'_>, no: u64, sink: &mut RowSink<'_>) -> Result<()> {
+        let Some(c) = self.by_id.get(m.channel.id) else {
             check_encoding(&m.channel).map_err(|w| self.err(m, no, None, w))?;
             let channels: Vec<String> = self
                 .chans
@@ -313,10 +569,10 @@ impl<'p> Rows<'p> {
         if self.filled == self.chans.len() {
             self.have.iter_mut().for_each(|h| *h = false);
             self.filled = 0;
-            let (ti, idx) = self.resolved.as_ref().expect("set up");
+            let (ti, _) = self.resolved.as_ref().expect("set up");
             let row_time = self.cells[*ti];
-            for (v, &i) in self.values.iter_mut().zip(idx) {
-                *v = self.cells[i];
+            for &(j, cell) in &self.gather {
+                self.values[j] = self.cells[cell];
             }
             self.axis
                 .push(row_time)
@@ -331,7 +587,7 @@ impl<'p> Rows<'p> {
     }
 
     /// Parses one message into the cells of its channel; returns its time.
-    fn fill(&mut self, c: usize, m: &Message<'_>, no: u64) -> Result<f64> {
+    fn fill(&mut self, c: usize, m: &Msg<'_>, no: u64) -> Result<f64> {
         if self.chans[c].cdr.is_some() {
             return self.fill_cdr(c, m, no);
         }
@@ -390,12 +646,15 @@ impl<'p> Rows<'p> {
 
     /// [`Self::fill`] for a CDR channel: the schema fixes every field's
     /// place, so no name is looked at (and none can be missing or twice).
-    fn fill_cdr(&mut self, c: usize, m: &Message<'_>, no: u64) -> Result<f64> {
+    fn fill_cdr(&mut self, c: usize, m: &Msg<'_>, no: u64) -> Result<f64> {
         let ch = &self.chans[c];
-        let CdrLayout { fields, time: ti } = ch.cdr.as_ref().expect("a CDR channel");
-        let ti = *ti;
+        let CdrLayout {
+            fields,
+            time: ti,
+            wanted,
+        } = ch.cdr.as_ref().expect("a CDR channel");
         let values = cdr::values(fields.len(), &m.data).map_err(|w| self.err(m, no, None, w))?;
-        let t = values.get(ti);
+        let t = values.get(*ti);
         if !t.is_finite() {
             return Err(self.err(
                 m,
@@ -404,22 +663,16 @@ impl<'p> Rows<'p> {
                 format!("field `time`: value {t} is not finite"),
             ));
         }
-        for (i, x) in values.enumerate_fields() {
-            if i == ti {
-                continue;
+        for &(i, j) in wanted {
+            let x = values.get(i);
+            if !x.is_finite() {
+                let w = format!(
+                    "field `{}`: value {x} is not finite (NaN/Inf rows cannot be correlated)",
+                    fields[i]
+                );
+                return Err(self.err(m, no, Some(t), w));
             }
-            let pos = i - usize::from(i > ti);
-            let col = ch.column[pos];
-            if self.needed[col] {
-                if !x.is_finite() {
-                    let w = format!(
-                        "field `{}`: value {x} is not finite (NaN/Inf rows cannot be correlated)",
-                        fields[i]
-                    );
-                    return Err(self.err(m, no, Some(t), w));
-                }
-                self.cells[col] = x;
-            }
+            self.values[j] = x;
         }
         self.cells[0] = t;
         Ok(t)
@@ -470,7 +723,7 @@ enum Field<'a> {
 
 /// The fields of a message, by its channel's encoding (`cdr`: the schema's fields).
 fn scan<'a>(
-    m: &'a Message<'_>,
+    m: &'a Msg<'_>,
     cdr: Option<&[String]>,
     mut field: impl FnMut(&str, Field<'a>) -> std::result::Result<(), String>,
 ) -> std::result::Result<(), String> {
@@ -523,7 +776,7 @@ fn finite(key: &str, v: Field<'_>) -> std::result::Result<f64, String> {
 }
 
 /// The `time` field of a message (the first row is grouped by it).
-fn message_time(m: &Message<'_>) -> std::result::Result<f64, String> {
+fn message_time(m: &Msg<'_>) -> std::result::Result<f64, String> {
     let mut time = None;
     let cdr = cdr_fields(&m.channel)?;
     scan(m, cdr.as_deref(), |k, v| {
@@ -550,16 +803,19 @@ fn check_encoding(ch: &Channel<'_>) -> std::result::Result<(), String> {
 }
 
 /// cosim's `csv_columns` (one CSV header per field, in field order) when it
-/// fits the fields, else `<topic>.<field>`.
+/// fits the fields, else `<topic>.<field>` (a nested field as it is named:
+/// `plant.d1_y`).
 fn column_names(ch: &Arc<Channel<'_>>, fields: &[String]) -> Vec<String> {
     let listed: Option<Vec<String>> = ch
         .metadata
         .get("csv_columns")
         .and_then(|s| serde_json::from_str(s).ok());
     if let Some(cols) = listed {
+        // A nested field (`plant.d1_y`) fits by its own name.
         let fits = cols.len() == fields.len()
             && cols.iter().zip(fields).all(|(c, f)| {
-                c == f || c.strip_suffix(f.as_str()).is_some_and(|p| p.ends_with('.'))
+                let leaf = f.rsplit('.').next().unwrap_or(f);
+                c == leaf || c.strip_suffix(leaf).is_some_and(|p| p.ends_with('.'))
             });
         if fits {
             return cols;
@@ -569,7 +825,7 @@ fn column_names(ch: &Arc<Channel<'_>>, fields: &[String]) -> Vec<String> {
     fields
         .iter()
         .map(|f| {
-            if topic.is_empty() {
+            if topic.is_empty() || f.contains('.') {
                 f.clone()
             } else {
                 format!("{topic}.{f}")

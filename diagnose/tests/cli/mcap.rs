@@ -13,11 +13,15 @@ use mcapgen::{payload, twin, write, Options};
 use crate::util::{run, tmp};
 
 fn correlate(path: &str) -> String {
+    correlate_signals(path, "d1_y,d2_y,x_y1_1")
+}
+
+fn correlate_signals(path: &str, signals: &str) -> String {
     let r = run(&[
         "correlate",
         path,
         "--signals",
-        "d1_y,d2_y,x_y1_1",
+        signals,
         "--lags",
         "20",
         "--decimate",
@@ -96,7 +100,7 @@ fn cosim_run_in_both_formats_correlates_identically() {
         std::fs::write(
             &scenario,
             format!(
-                "name = \"both\"\nfmi_version = 2\nplant_fmu = {:?}\ncontroller_fmu = {:?}\nstep_s = 1e-4\nduration_s = 0.4\nseed = 3\nformat = \"both\"\nmcap_encoding = \"{encoding}\"\ndecimation = 2\nrecord = [\"d1_y\", \"d2_y\", \"controller.x_y1_1\"]\n",
+                "name = \"both\"\nfmi_version = 2\nplant_fmu = {:?}\ncontroller_fmu = {:?}\nstep_s = 1e-4\nduration_s = 0.4\nseed = 3\nformat = \"both\"\nmcap_encoding = \"{encoding}\"\ndecimation = 2\nrecord = [\"d1_y\", \"d2_y\", \"controller.x_y1_1\", \"current_y1\", \"plant.current_y1\"]\n",
                 plant.display().to_string(),
                 ctrl.display().to_string()
             ),
@@ -124,6 +128,14 @@ fn cosim_run_in_both_formats_correlates_identically() {
             a, b,
             "{encoding}: cosim's CSV and MCAP of one run must correlate bit for bit"
         );
+        // One name in both FMUs: the controller's output and the plant's input
+        // (`plant.current_y1`; nested `/cosim.plant.current_y1` in the binary record).
+        let signals = "current_y1,plant.current_y1,x_y1_1";
+        let (a, b) = (
+            correlate_signals(out.join("both.csv").to_str().unwrap(), signals),
+            correlate_signals(out.join("both.mcap").to_str().unwrap(), signals),
+        );
+        assert_eq!(a, b, "{encoding}: the same name in both FMUs");
     }
 }
 
