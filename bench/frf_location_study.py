@@ -12,6 +12,13 @@ the model; scored as the robustness study scores (segment; centre within
 
     python3 bench/frf_location_study.py               # 10 machines, about 10 min on 2 cores
     python3 bench/frf_location_study.py --no-run      # the tables from bench/data/frf_location_study.json
+
+With `--sensor-noise F` the machines' noise differs too: white bearing-sensor
+noise of standard deviation F x 5.7e-6 m per sample (F of the unexcited
+bearing signals' standard deviation on the shipped rotor; the model assumes
+none, and the controller feeds it back) and the disc force noise intensity
+drawn within a factor 2 of the file's; results go to
+bench/data/frf_location_study_noise<F>.json.
 """
 
 import argparse
@@ -38,7 +45,13 @@ def nominal(name):
     return float(m.group(1))
 
 
-def machine(k):
+# Standard deviation of an unexcited bearing signal (bearing_z1, bearing_z4,
+# bearing_y4 of a healthy test on machine 1: 5.7e-6 to 6.6e-6 m).
+BEARING_STD_M = 5.7e-6
+STEP_S = 1e-4
+
+
+def machine(k, sensor_noise=0.0):
     rng = random.Random(1000 + k)
     p = {"shaft_elements_s1": 4, "shaft_elements_s2": 4, "shaft_elements_s3": 4,
          "shaft_youngs_modulus_pa": nominal("shaft_youngs_modulus_pa") * (1 + rng.uniform(-0.03, 0.03)),
@@ -46,6 +59,11 @@ def machine(k):
          "speed_rad_s": nominal("speed_rad_s") * (1 + rng.uniform(-0.02, 0.02))}
     for d in range(1, 5):
         p[f"d{d}_mass_kg"] = nominal(f"d{d}_mass_kg") * (1 + rng.uniform(-0.02, 0.02))
+    if sensor_noise > 0:
+        # Drawn after the others, so that each machine is otherwise the same.
+        p["noise_intensity_n2_s"] = nominal("noise_intensity_n2_s") * 2 ** rng.uniform(-1, 1)
+        # A sample held over a step has variance intensity / h.
+        p["sensor_noise_m2_s"] = (sensor_noise * BEARING_STD_M) ** 2 * STEP_S
     return p
 
 
@@ -92,8 +110,8 @@ def passive_campaign(k, plant, n_train):
     return text + "\n".join(extra), names + [f"base-{j}" for j in range(3, n_train + 1)]
 
 
-def run_passive(k, work, n_train):
-    plant = machine(k)
+def run_passive(k, work, n_train, sensor_noise=0.0):
+    plant = machine(k, sensor_noise)
     text, names = passive_campaign(k, plant, n_train)
     d = work / f"p{k}"
     d.mkdir(parents=True, exist_ok=True)
@@ -111,8 +129,8 @@ def run_passive(k, work, n_train):
     return rows
 
 
-def run_machine(k, work, reuse=False):
-    plant = machine(k)
+def run_machine(k, work, reuse=False, sensor_noise=0.0):
+    plant = machine(k, sensor_noise)
     text, names = campaign(k, plant)
     d = work / f"m{k}"
     d.mkdir(parents=True, exist_ok=True)
@@ -182,7 +200,13 @@ def main():
     ap.add_argument("--reuse-runs", action="store_true",
                     help="diagnose the FRF runs already in --work again (after a change of diagnose only)")
     ap.add_argument("--train", type=int, default=6, help="healthy 20 s training runs of the passive path")
+    ap.add_argument("--sensor-noise", type=float, default=0.0,
+                    help="bearing-sensor noise, fraction of an unexcited bearing signal's std (0: none, as the model)")
     a = ap.parse_args()
+    global DATA
+    if a.sensor_noise > 0:
+        DATA = DATA.with_name(f"frf_location_study_noise{a.sensor_noise:g}.json")
+        a.work = a.work.with_name(a.work.name + f"-noise{a.sensor_noise:g}")
     if not a.no_run:
         subprocess.run(["cargo", "build", "--release", "-q", "-p", "cosim", "-p", "diagnose"], cwd=ROOT, check=True)
         if not a.reuse_runs:
@@ -193,10 +217,10 @@ def main():
         for k in range(1, a.machines + 1):
             if a.passive:
                 m = next(m for m in machines if m["machine"] == k)
-                m["passive"] = run_passive(k, a.work, a.train)
+                m["passive"] = run_passive(k, a.work, a.train, a.sensor_noise)
                 m["passive_train"] = a.train
             else:
-                m = run_machine(k, a.work, a.reuse_runs)
+                m = run_machine(k, a.work, a.reuse_runs, a.sensor_noise)
                 for key in ("passive", "passive_train"):
                     if key in kept.get(k, {}):
                         m[key] = kept[k][key]

@@ -116,25 +116,22 @@ fn flatten(
 /// The f64 fields of a message of `n` fields, header and length checked.
 pub fn values(n: usize, data: &[u8]) -> Result<Values<'_>, String> {
     check(n, data)?;
-    Ok(Values(&data[4..]))
+    Ok(Values(data[4..].as_chunks::<8>().0))
 }
 
-/// A checked message's fields.
+/// A checked message's fields, 8 bytes each.
 #[derive(Debug, Clone, Copy)]
-pub struct Values<'a>(&'a [u8]);
+pub struct Values<'a>(&'a [[u8; 8]]);
 
 impl<'a> Values<'a> {
     /// Field `i` of the schema (`i` below the `n` checked).
     pub fn get(self, i: usize) -> f64 {
-        f64::from_le_bytes(self.0[8 * i..8 * i + 8].try_into().expect("8 bytes"))
+        f64::from_le_bytes(self.0[i])
     }
 
     /// `(schema index, value)` in schema order.
     pub fn enumerate_fields(self) -> impl Iterator<Item = (usize, f64)> + 'a {
-        self.0
-            .chunks_exact(8)
-            .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")))
-            .enumerate()
+        self.0.iter().map(|&b| f64::from_le_bytes(b)).enumerate()
     }
 }
 

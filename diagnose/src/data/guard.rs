@@ -56,11 +56,12 @@ impl RangeGuard {
     }
 
     pub fn push(&mut self, row: &super::Row<'_>) {
-        let beyond = row
-            .values
-            .iter()
-            .zip(self.lo.iter().zip(&self.hi))
-            .fold(false, |b, (&v, (&lo, &hi))| b | (v < lo) | (v > hi));
+        let n = row.values.len().min(self.lo.len());
+        let (v, lo, hi) = (&row.values[..n], &self.lo[..n], &self.hi[..n]);
+        let mut beyond = false;
+        for k in 0..n {
+            beyond |= (v[k] < lo[k]) | (v[k] > hi[k]);
+        }
         if beyond {
             for (j, (tr, &v)) in self.tracks.iter_mut().zip(row.values).enumerate() {
                 if v < tr.min.0 {

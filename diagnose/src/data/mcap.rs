@@ -663,16 +663,24 @@ impl<'p> Rows<'p> {
                 format!("field `time`: value {t} is not finite"),
             ));
         }
+        // Branch-free copy; a non-finite value is looked for only when there is one.
+        let mut finite = true;
         for &(i, j) in wanted {
             let x = values.get(i);
-            if !x.is_finite() {
-                let w = format!(
-                    "field `{}`: value {x} is not finite (NaN/Inf rows cannot be correlated)",
-                    fields[i]
-                );
-                return Err(self.err(m, no, Some(t), w));
-            }
+            finite &= x.is_finite();
             self.values[j] = x;
+        }
+        if !finite {
+            let (i, x) = wanted
+                .iter()
+                .map(|&(i, _)| (i, values.get(i)))
+                .find(|(_, x)| !x.is_finite())
+                .expect("a non-finite field");
+            let w = format!(
+                "field `{}`: value {x} is not finite (NaN/Inf rows cannot be correlated)",
+                fields[i]
+            );
+            return Err(self.err(m, no, Some(t), w));
         }
         self.cells[0] = t;
         Ok(t)
