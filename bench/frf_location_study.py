@@ -71,12 +71,12 @@ def toml_table(d):
     return "{ " + ", ".join(f"{k} = {v!r}" for k, v in d.items()) + " }"
 
 
-def campaign(k, plant):
+def campaign(k, plant, xis=None):
     lines = ["[defaults]", "fmi_version = 2", "step_s = 1e-4", 'format = "csv"', "decimation = 4",
              'record = ["bearing_*", "current_*", "d*_y", "controller.injected_*"]',
              f"excitation = {EXCITATION}", f"plant = {toml_table(plant)}", ""]
     cases = [("base-1", 100 * k + 1, {}), ("base-2", 100 * k + 2, {}), ("healthy-test", 100 * k + 3, {})]
-    for xi in XIS:
+    for xi in xis or XIS:
         for seg in (1, 2, 3):
             for pos in (1, 2, 3):
                 cases.append((f"s{seg}-{POSITIONS[pos]}-xi{xi}", 100 * k + 3,
@@ -129,9 +129,9 @@ def run_passive(k, work, n_train, sensor_noise=0.0):
     return rows
 
 
-def run_machine(k, work, reuse=False, sensor_noise=0.0):
+def run_machine(k, work, reuse=False, sensor_noise=0.0, xis=None):
     plant = machine(k, sensor_noise)
-    text, names = campaign(k, plant)
+    text, names = campaign(k, plant, xis)
     d = work / f"m{k}"
     d.mkdir(parents=True, exist_ok=True)
     (d / "c.toml").write_text(text)
@@ -168,7 +168,7 @@ def tables(d):
         head += " passive: detected | segment | centre | xi |"
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
-    for xi in XIS:
+    for xi in sorted({r["true"]["xi_s"] for r in rows if r["true"]}):
         for seg in ("s1", "s2", "s3"):
             for pos in POSITIONS.values():
                 rs = [r for r in rows if r["true"] and r["true"]["segment"] == seg
@@ -202,11 +202,19 @@ def main():
     ap.add_argument("--train", type=int, default=6, help="healthy 20 s training runs of the passive path")
     ap.add_argument("--sensor-noise", type=float, default=0.0,
                     help="bearing-sensor noise, fraction of an unexcited bearing signal's std (0: none, as the model)")
+    ap.add_argument("--excitation", help="another test signal (a cosim excitation table), e.g. one aimed at the bending modes")
+    ap.add_argument("--xi", type=float, action="append", help="only these severities (repeatable)")
+    ap.add_argument("--tag", default="", help="suffix of the data file and work folder")
     a = ap.parse_args()
-    global DATA
+    global DATA, EXCITATION
+    if a.excitation:
+        EXCITATION = a.excitation
     if a.sensor_noise > 0:
         DATA = DATA.with_name(f"frf_location_study_noise{a.sensor_noise:g}.json")
         a.work = a.work.with_name(a.work.name + f"-noise{a.sensor_noise:g}")
+    if a.tag:
+        DATA = DATA.with_name(DATA.stem + f"_{a.tag}.json")
+        a.work = a.work.with_name(a.work.name + f"-{a.tag}")
     if not a.no_run:
         subprocess.run(["cargo", "build", "--release", "-q", "-p", "cosim", "-p", "diagnose"], cwd=ROOT, check=True)
         if not a.reuse_runs:
@@ -220,7 +228,7 @@ def main():
                 m["passive"] = run_passive(k, a.work, a.train, a.sensor_noise)
                 m["passive_train"] = a.train
             else:
-                m = run_machine(k, a.work, a.reuse_runs, a.sensor_noise)
+                m = run_machine(k, a.work, a.reuse_runs, a.sensor_noise, a.xi)
                 for key in ("passive", "passive_train"):
                     if key in kept.get(k, {}):
                         m[key] = kept[k][key]

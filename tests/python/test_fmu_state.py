@@ -179,7 +179,7 @@ def rss_kb():
 
 
 def cycles_worker(version, name, unzip_dir, n, mode):
-    """Prints the VmRSS growth [kB] over n cycles after a warm-up."""
+    """Prints the VmRSS growth [kB] over n cycles after a warm-up of 50 + n."""
     md = read_model_description(str(M.fmu_path(version, name)))
     token = md.guid if version == "fmi2" else md.instantiationToken
     cls = FMU2Slave if version == "fmi2" else FMU3Slave
@@ -216,7 +216,13 @@ def cycles_worker(version, name, unzip_dir, n, mode):
             init_and_step(f)
             f.freeInstance()
 
+    # Growth over the second of two windows of n cycles: a leak grows in both,
+    # while the allocator's one-time growth (arenas, caches; measured 0.5-1.3 MB
+    # for fmpy's FMI 3 wrapper, the same after 1000 or 4000 cycles) is over by
+    # then and only made this test flaky under load.
     for _ in range(50):
+        cycle()
+    for _ in range(n):
         cycle()
     before = rss_kb()
     for _ in range(n):
