@@ -76,6 +76,30 @@ pub fn test_signal(run: &Run) -> Result<&TestSignal> {
     Ok(t)
 }
 
+/// Whether the test kept the excited axis in the range where the bearing is
+/// linear: a coil current (control plus test) above the bias current would
+/// drive one coil of the pair below zero, which a real bearing cannot do, so
+/// its force there is not the linearised one the model and a measured FRF
+/// stand for. The simulated plant is linear and runs on regardless; this
+/// says so. `None` when the current stayed within the bias, or when the
+/// record has no `current_<axis>` or the sidecar no plant (nothing to judge).
+pub fn coil_headroom(run: &Run, read: &ReadOptions) -> Option<String> {
+    let t = test_signal(run).ok()?;
+    let bias = run.sidecar.as_ref()?.plant.as_ref()?.amb.bias_current_a;
+    let mut peak = 0.0f64;
+    run.read(read, &[format!("current_{}", t.axis)], &mut |row| {
+        peak = peak.max(row.values[0].abs());
+        Ok(())
+    })
+    .ok()?;
+    (peak > bias).then(|| {
+        format!(
+            "{}: the coil current of {} peaked at {peak:.4} A, beyond the bias current {bias:.4} A (test signal {:.4} A peak plus the control current): one coil of the pair would need a negative current, which a real bearing cannot give, so a real machine would not respond linearly to this test; lower amplitude_a",
+            run.name, t.axis, t.amplitude_a
+        )
+    })
+}
+
 /// Reads `input` and `output` of `run` and estimates `H = output / input`.
 /// With a test signal in the sidecar the segments are its periods (no
 /// window), after its settling periods; otherwise `segmenting` must give

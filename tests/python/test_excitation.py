@@ -76,6 +76,8 @@ def test_iso_test_grades_each_axis_within_two_percent_of_the_model(iso_test):
         assert a["model_peak"] == pytest.approx(peak, rel=1e-12)
         assert abs(a["peak"] / peak - 1) < 0.02
         assert a["zone"] == "A" and a["model_zone"] == "A"
+        # 0.15 A of test current beside the control current stays within the bias current.
+        assert a["warning"] is None
         assert a["peak_low"] <= a["model_peak_on_lines"] <= a["peak_high"] * 1.01
         # The 95 % circles hold the model on about 95 % of the lines.
         assert a["model_inside_ci"] >= 0.85 * a["lines"]
@@ -118,6 +120,34 @@ def test_bad_requests_name_the_problem(iso_test, tmp_path):
     side = json.loads((iso_test / "sensitivity-y1.json").read_text())
     assert side["excitation"]["injection_point"].startswith("controller output")
     assert side["excitation"]["input_signal"] == "controller.injected_y1"
+
+
+def test_a_test_beyond_the_bias_current_is_named(tmp_path):
+    """A test current whose peak plus the control current exceeds the bias
+    current (0.307 A) would drive one coil below zero on a real bearing: the
+    linear plant runs on, and diagnose says so for the run, on stderr and in
+    its JSON. The current limit is raised so that cosim accepts the test; the
+    band sits where the loop amplifies the injected current (|S| > 1 near the
+    bending modes), so the coil current exceeds the test current's peak."""
+    lines = [f"fmi_version = 2",
+             f"plant_fmu = {json.dumps(str(_cosim.fmu(2, 'RotorAmb')))}",
+             f"controller_fmu = {json.dumps(str(_cosim.fmu(2, 'AmbController')))}",
+             'name = "strong"', "seed = 5", 'format = "csv"', "decimation = 4",
+             'excitation = { axis = "z1", kind = "multisine", amplitude_a = 0.3, band_hz = [250.0, 450.0], '
+             'period_s = 0.5, periods = 4, lines = 10, current_limit_a = 0.4 }']
+    (tmp_path / "s.toml").write_text("\n".join(lines) + "\n")
+    _cosim.run("run", tmp_path / "s.toml", "--out", tmp_path / "out")
+    run = str(tmp_path / "out" / "strong.csv")
+    r = diagnose("frf", run, "--input", "controller.injected_z1", "--output", "bearing_z1")
+    assert "warning: strong: the coil current of z1 peaked at" in r.stderr
+    assert "beyond the bias current 0.3070 A" in r.stderr
+    got = diagnose_json("frf", run, "--input", "controller.injected_z1", "--output", "bearing_z1")["runs"][0]
+    assert "would need a negative current" in got["warning"]
+    names, data = _cosim.read_csv(run)
+    peak = np.abs(data[:, 1 + names.index("current_z1")]).max()
+    assert f"peaked at {peak:.4f} A" in got["warning"]
+    graded = diagnose_json("sensitivity", run)["axes"][0]
+    assert graded["warning"] == got["warning"]
 
 
 def test_frf_location_on_the_shipped_excited_cases(tmp_path):

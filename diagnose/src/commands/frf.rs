@@ -11,7 +11,7 @@ use serde_json::json;
 use crate::common::{check_svg_path, emit, emit_json};
 use crate::data::{runs_at, Run};
 use crate::error::{Error, Result};
-use crate::excitation::{measure, model_response, system_of, Measured, Segmenting};
+use crate::excitation::{coil_headroom, measure, model_response, system_of, Measured, Segmenting};
 use crate::plot;
 use crate::runargs::ColumnArgs;
 use crate::table::{e, f, Table};
@@ -53,6 +53,9 @@ pub struct Args {
 pub struct RunFrf {
     pub measured: Measured,
     pub model: Option<Vec<Complex<f64>>>,
+    /// The coil current left the bearing's linear range (see
+    /// [`crate::excitation::coil_headroom`]).
+    pub warning: Option<String>,
 }
 
 impl RunFrf {
@@ -108,7 +111,12 @@ pub fn estimate_runs(args: &Args) -> Result<Vec<RunFrf>> {
                 let sys = system_of(run)?;
                 model_response(run, &sys, &measured, &measured.freq_hz())?
             };
-            Ok(RunFrf { measured, model })
+            let warning = coil_headroom(run, &read);
+            Ok(RunFrf {
+                measured,
+                model,
+                warning,
+            })
         })
         .collect()
 }
@@ -118,6 +126,9 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         check_svg_path(p)?;
     }
     let frfs = estimate_runs(args)?;
+    for w in frfs.iter().filter_map(|r| r.warning.as_ref()) {
+        eprintln!("warning: {w}");
+    }
     if let (Some(p), Some(first)) = (&args.plot, frfs.first()) {
         draw(p, first)?;
     }
@@ -162,6 +173,7 @@ fn to_json(r: &RunFrf) -> serde_json::Value {
         "n_averages": est.n_averages,
         "window": format!("{:?}", m.window).to_lowercase(),
         "model_inside_ci": inside.map(|(a, b)| json!({"inside": a, "lines": b})),
+        "warning": r.warning,
         "lines": lines,
     })
 }

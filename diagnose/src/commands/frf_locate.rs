@@ -9,6 +9,7 @@ use serde_json::json;
 use crate::common::{emit, emit_json, RotorArgs};
 use crate::data::{runs_at, Run};
 use crate::error::{Error, Result};
+use crate::excitation::coil_headroom;
 use crate::frf_locate::{baseline, fit, measure_set, FrfBank, FrfFit};
 use crate::runargs::ColumnArgs;
 use crate::signature::Suspect;
@@ -39,7 +40,11 @@ fn collect(paths: &[PathBuf]) -> Result<Vec<Run>> {
     Ok(runs)
 }
 
-pub fn locate(args: &Args) -> Result<Vec<(FrfFit, Option<String>)>> {
+/// A test run's fit, its true fault (from the sidecar) and a warning when
+/// its coil current left the bearing's linear range.
+pub type Located = (FrfFit, Option<String>, Option<String>);
+
+pub fn locate(args: &Args) -> Result<Vec<Located>> {
     let read = args.columns.load()?;
     let outputs = (!args.outputs.is_empty()).then_some(args.outputs.as_slice());
     let base_runs = collect(&args.baseline)?;
@@ -48,6 +53,9 @@ pub fn locate(args: &Args) -> Result<Vec<(FrfFit, Option<String>)>> {
         .map(|r| measure_set(r, &read, outputs))
         .collect::<Result<Vec<_>>>()?;
     let base = baseline(&base_sets)?;
+    for w in base_runs.iter().filter_map(|r| coil_headroom(r, &read)) {
+        eprintln!("warning: baseline {w}");
+    }
     let tests = collect(&args.runs)?;
     let first = tests
         .first()
@@ -98,7 +106,7 @@ pub fn locate(args: &Args) -> Result<Vec<(FrfFit, Option<String>)>> {
                         .join("; ")
                 }
             });
-            Ok((fit(&bank, &base, &set)?, truth))
+            Ok((fit(&bank, &base, &set)?, truth, coil_headroom(r, &read)))
         })
         .collect()
 }
@@ -115,10 +123,17 @@ fn verdict(f: &FrfFit) -> String {
 
 pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
     let fits = locate(args)?;
+    for (_, _, w) in &fits {
+        if let Some(w) = w {
+            eprintln!("warning: {w}");
+        }
+    }
     if args.common.json {
         let v: Vec<serde_json::Value> = fits
             .iter()
-            .map(|(f, truth)| json!({ "fit": f, "verdict": verdict(f), "truth": truth }))
+            .map(|(f, truth, warning)| {
+                json!({ "fit": f, "verdict": verdict(f), "truth": truth, "warning": warning })
+            })
             .collect();
         return emit_json(out, &json!({ "runs": v }));
     }
@@ -139,7 +154,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         .map(|(i, h)| (*h, matches!(i, 0 | 1 | 6 | 8)))
         .collect();
     let mut t = Table::new(&cols);
-    for (fit, truth) in &fits {
+    for (fit, truth, _) in &fits {
         t.row(vec![
             fit.run.clone(),
             verdict(fit),

@@ -16,7 +16,9 @@ use serde_json::json;
 use crate::common::{check_svg_path, emit, emit_json};
 use crate::data::{runs_at, Run};
 use crate::error::{Error, Result};
-use crate::excitation::{measure, model_loop, system_of, test_signal, Measured, Segmenting};
+use crate::excitation::{
+    coil_headroom, measure, model_loop, system_of, test_signal, Measured, Segmenting,
+};
 use crate::plot;
 use crate::runargs::ColumnArgs;
 use crate::table::{f, Table};
@@ -69,6 +71,9 @@ pub struct AxisSensitivity {
     pub lines: usize,
     /// Lines whose model value lies in the measured confidence circle.
     pub model_inside_ci: usize,
+    /// The coil current left the bearing's linear range (see
+    /// [`crate::excitation::coil_headroom`]).
+    pub warning: Option<String>,
     #[serde(skip)]
     pub curve: Vec<(f64, f64, f64, f64)>,
     #[serde(skip)]
@@ -124,7 +129,9 @@ pub fn grade(args: &Args) -> Result<Vec<AxisSensitivity>> {
                 &format!("current_{}", t.axis),
                 seg,
             )?;
-            axis_sensitivity(run, &m, args.max_relative_ci)
+            let mut a = axis_sensitivity(run, &m, args.max_relative_ci)?;
+            a.warning = coil_headroom(run, &read);
+            Ok(a)
         })
         .collect()
 }
@@ -213,6 +220,7 @@ fn axis_sensitivity(run: &Run, m: &Measured, max_rel: f64) -> Result<AxisSensiti
         lines_graded: graded,
         lines: m.bins.len(),
         model_inside_ci: inside,
+        warning: None,
         curve,
         model_curve,
     })
@@ -223,6 +231,9 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
         check_svg_path(p)?;
     }
     let axes = grade(args)?;
+    for w in axes.iter().filter_map(|a| a.warning.as_ref()) {
+        eprintln!("warning: {w}");
+    }
     if let Some(p) = &args.plot {
         draw(p, &axes)?;
     }
