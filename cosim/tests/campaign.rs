@@ -171,8 +171,13 @@ fn long_case(dir: &Path) -> std::path::PathBuf {
 fn run_and_signal(f: &Path, out: &Path, signal: i32) -> std::process::Output {
     use std::process::{Command, Stdio};
     use std::time::{Duration, Instant};
+    // The unpacked FMUs go to a folder of the test's: a killed cosim cannot
+    // remove them, and they should not pile up in the machine's /tmp.
+    let tmp = out.with_extension("tmp");
+    std::fs::create_dir_all(&tmp).unwrap();
     let child = Command::new(env!("CARGO_BIN_EXE_cosim"))
         .args(["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .env("TMPDIR", &tmp)
         .current_dir(common::root())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -263,6 +268,7 @@ fn a_run_killed_by_sigkill_is_not_taken_as_complete() {
     let (f, out) = (long_case(&dir), dir.join("out"));
     let o = run_and_signal(&f, &out, libc::SIGKILL);
     assert_eq!(o.status.signal(), Some(libc::SIGKILL));
+    std::fs::remove_dir_all(out.with_extension("tmp")).unwrap();
     assert_eq!(sidecar(&out)["complete"], false);
     assert_eq!(status(&f, &out), "long\t6000000 steps\ttodo");
 }
