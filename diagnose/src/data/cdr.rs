@@ -128,11 +128,6 @@ impl<'a> Values<'a> {
     pub fn get(self, i: usize) -> f64 {
         f64::from_le_bytes(self.0[i])
     }
-
-    /// `(schema index, value)` in schema order.
-    pub fn enumerate_fields(self) -> impl Iterator<Item = (usize, f64)> + 'a {
-        self.0.iter().map(|&b| f64::from_le_bytes(b)).enumerate()
-    }
 }
 
 /// Calls `field(name, value)` for each field of `data` in schema order.

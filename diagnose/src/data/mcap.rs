@@ -1,14 +1,14 @@
-//! Streaming MCAP reader for cosim's records: one channel per FMU
-//! (`/plant`, `/controller`), one message per channel and recorded time,
-//! either ROS 2 CDR (`time` and every field a little-endian f64, named by
-//! the channel's `ros2msg` schema: [`super::cdr`]) or a flat JSON object
-//! `{"time": t, "<variable>": value, ...}`. Yields the same rows as the CSV of the same run: the
+//! Streaming MCAP reader for cosim's records: one message per channel and
+//! recorded time, either ROS 2 CDR (one channel `/cosim`, or one per FMU in
+//! older records; `time` and every field a little-endian f64, named by the
+//! channel's `ros2msg` schema: [`super::cdr`]) or a flat JSON object
+//! `{"time": t, "<variable>": value, ...}` (channels `/plant`, `/controller`). Yields the same rows as the CSV of the same run: the
 //! column names are the channel's `csv_columns` metadata (cosim writes the
 //! CSV header of each field there), else `<topic>.<field>` (`plant.d1_y`,
 //! which the column map's prefix rule resolves), plus `time`.
 //!
-//! The file is read through the mcap crate's sans-io reader, fed at most
-//! [`READ_SIZE`] bytes at a time, so memory is one chunk (decompressed,
+//! The file is read through the mcap crate's sans-io record reader, fed at
+//! most [`READ_SIZE`] bytes at a time, chunks decompressed here, so memory is one chunk (decompressed,
 //! at most [`RECORD_LIMIT`]) and one message, never the file: a corrupt
 //! length field cannot make it allocate more than the bytes actually
 //! present. Chunk CRCs are checked before a chunk's records are parsed, and
@@ -246,10 +246,8 @@ impl Decoder<'_> {
                 buf
             }
             c => {
-                return Err(Error::data(
-                    self.path,
-                    format!("MCAP chunk compression `{c}` is not supported (zstd or none)"),
-                ))
+                let e = McapError::UnsupportedCompression(c.to_string());
+                return Err(mcap_error(self.path, self.bytes, e));
             }
         };
         if records.len() != size {
