@@ -73,7 +73,7 @@ def toml_table(d):
 
 def campaign(k, plant, xis=None):
     lines = ["[defaults]", "fmi_version = 2", "step_s = 1e-4", 'format = "csv"', "decimation = 4",
-             'record = ["bearing_*", "current_*", "d*_y", "controller.injected_*"]',
+             'record = ["bearing_*", "current_*", "d*_y", "d*_z", "controller.injected_*"]',
              f"excitation = {EXCITATION}", f"plant = {toml_table(plant)}", ""]
     cases = [("base-1", 100 * k + 1, {}), ("base-2", 100 * k + 2, {}), ("healthy-test", 100 * k + 3, {})]
     for xi in xis or XIS:
@@ -129,7 +129,28 @@ def run_passive(k, work, n_train, sensor_noise=0.0):
     return rows
 
 
-def run_machine(k, work, reuse=False, sensor_noise=0.0, xis=None):
+def calibrated_rotor(k, work, plant):
+    """The machine's rotor calibrated from six 100 s healthy runs of normal
+    operation (no test signal; the passive path's record), as an engineer
+    calibrates before testing: `diagnose calibrate`."""
+    lines = ["[defaults]", "fmi_version = 2", "step_s = 1e-4", 'format = "csv"', "decimation = 4",
+             "duration_s = 100.0", PASSIVE_RECORD, f"plant = {toml_table(plant)}", ""]
+    for j in range(1, 7):
+        lines += ["[[scenario]]", f'name = "healthy-{j}"', f"seed = {100 * k + 50 + j}", ""]
+    d = work / f"cal{k}"
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "c.toml").write_text("\n".join(lines))
+    out = d / "calibrated.toml"
+    if not out.exists():
+        subprocess.run([str(COSIM), "run", str(d / "c.toml"), "--out", str(d / "runs")], check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        subprocess.run([str(DIAGNOSE), "calibrate", "--healthy",
+                        *[str(d / "runs" / f"healthy-{j}.csv") for j in range(1, 7)], "--out", str(out)],
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return out
+
+
+def run_machine(k, work, reuse=False, sensor_noise=0.0, xis=None, calibrate=False):
     plant = machine(k, sensor_noise)
     text, names = campaign(k, plant, xis)
     d = work / f"m{k}"
@@ -139,7 +160,8 @@ def run_machine(k, work, reuse=False, sensor_noise=0.0, xis=None):
         subprocess.run([str(COSIM), "run", str(d / "c.toml"), "--out", str(d / "runs")], check=True,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     tests = [str(d / "runs" / f"{n}.csv") for n in names if not n.startswith("base")]
-    out = subprocess.run([str(DIAGNOSE), "frf-locate", "--json", "--baseline",
+    rotor = ["--rotor", str(calibrated_rotor(k, work, plant))] if calibrate else []
+    out = subprocess.run([str(DIAGNOSE), "frf-locate", "--json", *rotor, "--baseline",
                           str(d / "runs" / "base-1.csv"), str(d / "runs" / "base-2.csv"), "--", *tests],
                          check=True, capture_output=True, text=True)
     res = json.loads(out.stdout)["runs"]
@@ -205,6 +227,9 @@ def main():
     ap.add_argument("--excitation", help="another test signal (a cosim excitation table), e.g. one aimed at the bending modes")
     ap.add_argument("--xi", type=float, action="append", help="only these severities (repeatable)")
     ap.add_argument("--tag", default="", help="suffix of the data file and work folder")
+    ap.add_argument("--calibrate", action="store_true",
+                    help="the model bank from the machine's rotor calibrated on six 100 s healthy runs "
+                         "(`diagnose calibrate`) instead of the rotor file")
     a = ap.parse_args()
     global DATA, EXCITATION
     if a.excitation:
@@ -228,7 +253,7 @@ def main():
                 m["passive"] = run_passive(k, a.work, a.train, a.sensor_noise)
                 m["passive_train"] = a.train
             else:
-                m = run_machine(k, a.work, a.reuse_runs, a.sensor_noise, a.xi)
+                m = run_machine(k, a.work, a.reuse_runs, a.sensor_noise, a.xi, a.calibrate)
                 for key in ("passive", "passive_train"):
                     if key in kept.get(k, {}):
                         m[key] = kept[k][key]

@@ -16,12 +16,16 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::scenario::Case;
 
-/// `excitation = { axis = "z1", kind = "multisine", amplitude_a = 0.02, band_hz = [5, 2000], period_s = 1, periods = 20 }`.
+/// `excitation = { axis = "z1", kind = "multisine", amplitude_a = 0.02, band_hz = [5, 2000], period_s = 1, periods = 20 }`,
+/// or with `axes = ["y1", "y4", "z1", "z4"]` instead of `axis` the four
+/// axes at once, a multisine's lines dealt to them in turn.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Excitation {
     /// `y1`, `y4`, `z1` or `z4`.
-    pub axis: String,
+    pub axis: Option<String>,
+    /// Several axes at once (a multisine only): each line on one of them.
+    pub axes: Option<Vec<String>>,
     pub kind: ExcitationKind,
     /// Peak of the test current [A].
     pub amplitude_a: f64,
@@ -49,7 +53,7 @@ fn default_period() -> f64 {
 pub const SETTLE_PERIODS: u64 = 1;
 
 /// The controller parameters the test signal is made of.
-const PARAMETERS: [&str; 9] = [
+const PARAMETERS: [&str; 10] = [
     "excitation_kind",
     "excitation_axis",
     "excitation_amplitude_a",
@@ -59,24 +63,67 @@ const PARAMETERS: [&str; 9] = [
     "excitation_lines",
     "excitation_seed",
     "current_limit_a",
+    "excitation_axes",
 ];
 
 impl Excitation {
-    pub fn axis_index(&self) -> Result<usize> {
-        AXES.iter().position(|a| *a == self.axis).ok_or_else(|| {
-            Error::bad_input(format!(
-                "excitation.axis = \"{}\": must be one of y1, y4, z1, z4",
-                self.axis
-            ))
-        })
+    /// The excited axes' indices in [`AXES`], in the order given.
+    pub fn axis_indices(&self) -> Result<Vec<usize>> {
+        let index = |key: &str, name: &str| {
+            AXES.iter().position(|a| *a == name).ok_or_else(|| {
+                Error::bad_input(format!("{key} = \"{name}\": must be one of y1, y4, z1, z4"))
+            })
+        };
+        match (&self.axis, &self.axes) {
+            (Some(a), None) => Ok(vec![index("excitation.axis", a)?]),
+            (None, Some(names)) => {
+                let mut out: Vec<usize> = Vec::new();
+                for n in names {
+                    let i = index("excitation.axes", n)?;
+                    if out.contains(&i) {
+                        return Err(Error::bad_input(format!(
+                            "excitation.axes names \"{n}\" twice"
+                        )));
+                    }
+                    out.push(i);
+                }
+                if out.is_empty() {
+                    return Err(Error::bad_input(
+                        "excitation.axes = []: name at least one of y1, y4, z1, z4",
+                    ));
+                }
+                Ok(out)
+            }
+            (Some(_), Some(_)) => Err(Error::bad_input(
+                "excitation sets both axis and axes: keep one",
+            )),
+            (None, None) => Err(Error::bad_input(
+                "excitation needs axis = \"y1\" (or y4, z1, z4), or axes = [...] for several at once",
+            )),
+        }
+    }
+
+    /// The excited axes' names in [`AXES`] order (the generator's: its
+    /// lines go to them in that order).
+    pub fn axis_names(&self) -> Result<Vec<&'static str>> {
+        let mut i = self.axis_indices()?;
+        i.sort_unstable();
+        Ok(i.into_iter().map(|a| AXES[a]).collect())
     }
 
     /// The generator's settings; `seed` and the bias current fill what the
     /// table leaves out.
     pub fn spec(&self, seed: u64) -> Result<ExcitationSpec> {
+        let axes = self.axis_indices()?;
+        let mask = if axes.len() > 1 {
+            axes.iter().fold(0u8, |m, a| m | 1 << a)
+        } else {
+            0
+        };
         Ok(ExcitationSpec {
             kind: self.kind,
-            axis: self.axis_index()?,
+            axis: *axes.iter().min().expect("one axis at least"),
+            axes: mask,
             amplitude_a: self.amplitude_a,
             f_min_hz: self.band_hz[0],
             f_max_hz: self.band_hz[1],
@@ -87,13 +134,19 @@ impl Excitation {
     }
 
     /// Recorded columns a test needs: the injected current, the coil
-    /// current, the bearing displacement of the excited axis.
-    pub fn record(&self) -> [String; 3] {
-        [
-            format!("controller.injected_{}", self.axis),
-            format!("current_{}", self.axis),
-            format!("bearing_{}", self.axis),
-        ]
+    /// current, the bearing displacement of each excited axis.
+    pub fn record(&self) -> Result<Vec<String>> {
+        Ok(self
+            .axis_names()?
+            .into_iter()
+            .flat_map(|a| {
+                [
+                    format!("controller.injected_{a}"),
+                    format!("current_{a}"),
+                    format!("bearing_{a}"),
+                ]
+            })
+            .collect())
     }
 }
 
@@ -132,6 +185,9 @@ pub fn apply(case: &mut Case, duration_set: bool) -> Result<()> {
     let c = &mut case.controller;
     c.insert("excitation_kind".into(), (spec.kind.code() as i64).into());
     c.insert("excitation_axis".into(), (spec.axis as i64).into());
+    if spec.axes != 0 {
+        c.insert("excitation_axes".into(), (spec.axes as i64).into());
+    }
     c.insert("excitation_amplitude_a".into(), spec.amplitude_a.into());
     c.insert("excitation_f_min_hz".into(), spec.f_min_hz.into());
     c.insert("excitation_f_max_hz".into(), spec.f_max_hz.into());
@@ -145,7 +201,7 @@ pub fn apply(case: &mut Case, duration_set: bool) -> Result<()> {
     })?;
     c.insert("excitation_seed".into(), seed.into());
     c.insert("current_limit_a".into(), limit.into());
-    for r in x.record() {
+    for r in x.record()? {
         if !case.record.contains(&r) {
             case.record.push(r);
         }
@@ -202,11 +258,26 @@ pub fn describe(case: &Case) -> serde_json::Value {
     };
     let spec = x.spec(case.seed).ok();
     let lines: Vec<f64> = spec.map(|s| s.lines_hz()).unwrap_or_default();
+    let names = x.axis_names().unwrap_or_default();
+    let first = names.first().copied().unwrap_or_default();
+    // Per excited axis its own lines (a single axis has them all).
+    let axes: Vec<serde_json::Value> = names
+        .iter()
+        .map(|a| {
+            let i = AXES.iter().position(|n| n == a).unwrap_or_default();
+            serde_json::json!({
+                "axis": a,
+                "input_signal": format!("controller.injected_{a}"),
+                "lines_hz": spec.map(|s| s.lines_on_axis_hz(i)).unwrap_or_default(),
+            })
+        })
+        .collect();
     serde_json::json!({
-        "axis": x.axis,
+        "axis": first,
+        "axes": axes,
         "kind": x.kind,
         "injection_point": "controller output: added to the control current",
-        "input_signal": format!("controller.injected_{}", x.axis),
+        "input_signal": format!("controller.injected_{first}"),
         "amplitude_a": x.amplitude_a,
         "band_hz": x.band_hz,
         "period_s": x.period_s,

@@ -497,6 +497,43 @@ fn a_test_signal_that_does_not_fit_the_run_is_refused() {
         2,
         &["excitation.axis = \"x1\": must be one of y1, y4, z1, z4"],
     );
+    for (name, axes, why) in [
+        (
+            "exc-axes-twice",
+            "axes = [\"y1\", \"y1\"]",
+            "excitation.axes names \"y1\" twice",
+        ),
+        (
+            "exc-axes-both",
+            "axis = \"y1\", axes = [\"y4\"]",
+            "sets both axis and axes",
+        ),
+        ("exc-axes-none", "axes = []", "excitation.axes = []"),
+        (
+            "exc-axes-bad",
+            "axes = [\"y1\", \"q2\"]",
+            "excitation.axes = \"q2\"",
+        ),
+    ] {
+        expect(
+            name,
+            &common::with_fmus(
+                2,
+                &format!("name = \"x\"\nexcitation = {{ {axes}, kind = \"multisine\", amplitude_a = 0.05, band_hz = [10.0, 500.0] }}\n"),
+            ),
+            2,
+            &[why],
+        );
+    }
+    expect(
+        "exc-axes-prbs",
+        &common::with_fmus(
+            2,
+            "name = \"x\"\nexcitation = { axes = [\"y1\", \"z1\"], kind = \"prbs\", amplitude_a = 0.05, band_hz = [10.0, 500.0] }\n",
+        ),
+        2,
+        &["excitation_axes", "need a multisine"],
+    );
     expect(
         "exc-twice",
         &format!(

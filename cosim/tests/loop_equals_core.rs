@@ -14,7 +14,26 @@ use rotor_core::{Model, RotorAmbSystem, RotorSpec};
 
 const AXES: [&str; 4] = ["y1", "y4", "z1", "z4"];
 
-fn columns(excited: bool) -> Vec<String> {
+/// The test signal of a run: none, the generator on y4, or on y4 and z1 at once.
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum Test {
+    Quiet,
+    Y4,
+    Y4Z1,
+}
+
+impl Test {
+    /// Axes whose injected current is recorded.
+    fn axes(self) -> &'static [usize] {
+        match self {
+            Test::Quiet => &[],
+            Test::Y4 => &[1],
+            Test::Y4Z1 => &[1, 2],
+        }
+    }
+}
+
+fn columns(test: Test) -> Vec<String> {
     let mut c = Vec::new();
     for q in ["y", "z", "vy", "vz"] {
         for d in 1..=4 {
@@ -28,29 +47,30 @@ fn columns(excited: bool) -> Vec<String> {
             c.push(format!("controller.x_{a}_{k}"));
         }
     }
-    if excited {
-        c.push("controller.injected_y4".into());
-    }
+    c.extend(
+        test.axes()
+            .iter()
+            .map(|&a| format!("controller.injected_{}", AXES[a])),
+    );
     c
 }
 
 /// The reference's values in the order of `columns()`.
-fn reference_row(l: &SampledLoop) -> Vec<f64> {
+fn reference_row(l: &SampledLoop, test: Test) -> Vec<f64> {
     let mut r = l.plant.disc_signals().to_vec();
     r.extend(l.plant.sensor_m());
     r.extend(l.currents_a());
     r.extend_from_slice(l.controller.states());
-    if l.excitation.is_some() {
-        r.push(l.injected_a()[1]);
-    }
+    r.extend(test.axes().iter().map(|&a| l.injected_a()[a]));
     r
 }
 
 /// The test signal of [`check`]'s excited runs, as the scenario states it.
-fn excitation() -> ExcitationSpec {
+fn excitation(test: Test) -> ExcitationSpec {
     ExcitationSpec {
         kind: ExcitationKind::Multisine,
         axis: 1,
+        axes: if test == Test::Y4Z1 { 0b0110 } else { 0 },
         amplitude_a: 0.05,
         f_min_hz: 10.0,
         f_max_hz: 1000.0,
@@ -61,6 +81,7 @@ fn excitation() -> ExcitationSpec {
 }
 
 const EXCITATION: &str = "excitation = { axis = \"y4\", kind = \"multisine\", amplitude_a = 0.05, band_hz = [10.0, 1000.0], period_s = 0.01 }\n";
+const EXCITATION_Y4Z1: &str = "excitation = { axes = [\"z1\", \"y4\"], kind = \"multisine\", amplitude_a = 0.05, band_hz = [10.0, 1000.0], period_s = 0.01 }\n";
 
 fn spec() -> RotorSpec {
     let mut s = RotorSpec::default();
@@ -78,14 +99,18 @@ fn spec() -> RotorSpec {
     s
 }
 
-fn check(version: u8, ordering: &str, core_ordering: Ordering, excited: bool) {
+fn check(version: u8, ordering: &str, core_ordering: Ordering, test: Test) {
     let h = 1e-4;
     let steps = 600;
-    let dir = common::scratch(&format!("core-fmi{version}-{ordering}-{excited}"));
-    let record: Vec<String> = columns(excited).iter().map(|c| format!("{c:?}")).collect();
+    let dir = common::scratch(&format!("core-fmi{version}-{ordering}-{test:?}"));
+    let record: Vec<String> = columns(test).iter().map(|c| format!("{c:?}")).collect();
     let body = format!(
         "name = \"eq\"\n{}duration_s = {}\nstep_s = {h:?}\nseed = 7\nordering = \"{ordering}\"\nformat = \"csv\"\nrecord = [{}]\n[plant]\nsensor_noise_m2_s = 1e-14\nshaft_elements_s1 = 3\nshaft_elements_s2 = 1\nfault_segment = 1\nfault_position = 1\nfault_xi_s = 0.7\nfault_xi_b = 0.7\nfault_length_m = 0.02\n",
-        if excited { EXCITATION } else { "" },
+        match test {
+            Test::Quiet => "",
+            Test::Y4 => EXCITATION,
+            Test::Y4Z1 => EXCITATION_Y4Z1,
+        },
         steps as f64 * h,
         record.join(", ")
     );
@@ -99,13 +124,13 @@ fn check(version: u8, ordering: &str, core_ordering: Ordering, excited: bool) {
     ]);
     assert!(out.status.success(), "{}", common::stderr(&out));
     let (header, rows) = common::read_csv(&dir.join("eq.csv"));
-    assert_eq!(header, columns(excited));
+    assert_eq!(header, columns(test));
     assert_eq!(rows.len(), steps + 1);
 
     let sys = RotorAmbSystem::from_spec(&spec()).unwrap();
     let mut reference = sys.sampled_loop(Model::Full, core_ordering, h).unwrap();
-    if excited {
-        reference = reference.with_excitation(excitation().generator(0.307).unwrap());
+    if test != Test::Quiet {
+        reference = reference.with_excitation(excitation(test).generator(0.307).unwrap());
     }
     let scale: Vec<f64> = (0..header.len())
         .map(|j| rows.iter().map(|r| r[j + 1].abs()).fold(0.0, f64::max))
@@ -116,7 +141,7 @@ fn check(version: u8, ordering: &str, core_ordering: Ordering, excited: bool) {
             reference.step().unwrap();
         }
         assert_eq!(row[0], reference.time(), "time at step {k}");
-        for (j, want) in reference_row(&reference).into_iter().enumerate() {
+        for (j, want) in reference_row(&reference, test).into_iter().enumerate() {
             let got = row[j + 1];
             identical += usize::from(got == want);
             let tol = 1e-12 * scale[j].max(f64::MIN_POSITIVE);
@@ -133,30 +158,35 @@ fn check(version: u8, ordering: &str, core_ordering: Ordering, excited: bool) {
 
 #[test]
 fn fmi2_gauss_seidel_equals_sampled_loop() {
-    check(2, "gauss-seidel", Ordering::GaussSeidel, false);
+    check(2, "gauss-seidel", Ordering::GaussSeidel, Test::Quiet);
 }
 
 #[test]
 fn fmi2_gauss_seidel_with_a_test_signal_equals_sampled_loop() {
-    check(2, "gauss-seidel", Ordering::GaussSeidel, true);
+    check(2, "gauss-seidel", Ordering::GaussSeidel, Test::Y4);
 }
 
 #[test]
 fn fmi3_jacobi_with_a_test_signal_equals_sampled_loop() {
-    check(3, "jacobi", Ordering::Jacobi, true);
+    check(3, "jacobi", Ordering::Jacobi, Test::Y4);
+}
+
+#[test]
+fn fmi2_jacobi_with_a_test_on_two_axes_equals_sampled_loop() {
+    check(2, "jacobi", Ordering::Jacobi, Test::Y4Z1);
 }
 
 #[test]
 fn fmi2_jacobi_equals_sampled_loop() {
-    check(2, "jacobi", Ordering::Jacobi, false);
+    check(2, "jacobi", Ordering::Jacobi, Test::Quiet);
 }
 
 #[test]
 fn fmi3_gauss_seidel_equals_sampled_loop() {
-    check(3, "gauss-seidel", Ordering::GaussSeidel, false);
+    check(3, "gauss-seidel", Ordering::GaussSeidel, Test::Quiet);
 }
 
 #[test]
 fn fmi3_jacobi_equals_sampled_loop() {
-    check(3, "jacobi", Ordering::Jacobi, false);
+    check(3, "jacobi", Ordering::Jacobi, Test::Quiet);
 }

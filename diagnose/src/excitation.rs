@@ -63,15 +63,19 @@ pub fn test_signal(run: &Run) -> Result<&TestSignal> {
                 "no test signal: the sidecar has no `excitation` (run a scenario with an excitation table, e.g. scenarios/sensitivity.toml)",
             )
         })?;
-    let axis = AXES.iter().position(|a| *a == t.axis);
-    if axis.is_none() || injected_axis(&t.input_signal) != axis {
-        return Err(Error::data(
-            &run.path,
-            format!(
-                "sidecar `excitation`: axis \"{}\" and input_signal \"{}\" disagree (expected controller.injected_<axis> of y1, y4, z1 or z4)",
-                t.axis, t.input_signal
-            ),
-        ));
+    for x in std::iter::once((&t.axis, &t.input_signal))
+        .chain(t.axes.iter().map(|x| (&x.axis, &x.input_signal)))
+    {
+        let axis = AXES.iter().position(|a| a == x.0);
+        if axis.is_none() || injected_axis(x.1) != axis {
+            return Err(Error::data(
+                &run.path,
+                format!(
+                    "sidecar `excitation`: axis \"{}\" and input_signal \"{}\" disagree (expected controller.injected_<axis> of y1, y4, z1 or z4)",
+                    x.0, x.1
+                ),
+            ));
+        }
     }
     Ok(t)
 }
@@ -86,16 +90,28 @@ pub fn test_signal(run: &Run) -> Result<&TestSignal> {
 pub fn coil_headroom(run: &Run, read: &ReadOptions) -> Option<String> {
     let t = test_signal(run).ok()?;
     let bias = run.sidecar.as_ref()?.plant.as_ref()?.amb.bias_current_a;
-    let mut peak = 0.0f64;
-    run.read(read, &[format!("current_{}", t.axis)], &mut |row| {
-        peak = peak.max(row.values[0].abs());
+    let axes: Vec<String> = t.excited().into_iter().map(|a| a.axis).collect();
+    let columns: Vec<String> = axes.iter().map(|a| format!("current_{a}")).collect();
+    let mut peak = vec![0.0f64; axes.len()];
+    run.read(read, &columns, &mut |row| {
+        for (p, v) in peak.iter_mut().zip(row.values) {
+            *p = p.max(v.abs());
+        }
         Ok(())
     })
     .ok()?;
-    (peak > bias).then(|| {
+    let over: Vec<String> = axes
+        .iter()
+        .zip(&peak)
+        .filter(|(_, p)| **p > bias)
+        .map(|(a, p)| format!("the coil current of {a} peaked at {p:.4} A"))
+        .collect();
+    (!over.is_empty()).then(|| {
         format!(
-            "{}: the coil current of {} peaked at {peak:.4} A, beyond the bias current {bias:.4} A (test signal {:.4} A peak plus the control current): one coil of the pair would need a negative current, which a real bearing cannot give, so a real machine would not respond linearly to this test; lower amplitude_a",
-            run.name, t.axis, t.amplitude_a
+            "{}: {}, beyond the bias current {bias:.4} A (test signal {:.4} A peak plus the control current): one coil of the pair would need a negative current, which a real bearing cannot give, so a real machine would not respond linearly to this test; lower amplitude_a",
+            run.name,
+            over.join(", "),
+            t.amplitude_a
         )
     })
 }
@@ -158,9 +174,12 @@ pub fn measure(
     };
     let estimate = estimate(&x, &y, dt, &opts)
         .map_err(|e| Error::data(&run.path, format!("FRF {output} / {input}: {e}")))?;
+    let lines = test
+        .as_ref()
+        .map(|t| t.lines_for_input_hz(input))
+        .unwrap_or_default();
     let bins = match &test {
-        Some(t) if !t.lines_hz.is_empty() => t
-            .lines_hz
+        Some(_) if !lines.is_empty() => lines
             .iter()
             .map(|f| (f * segment_s).round() as usize)
             .filter(|&k| k >= 1 && k < estimate.freq_hz.len())

@@ -34,8 +34,9 @@ use crate::training::parallel;
 #[derive(Debug, Clone)]
 pub struct FrfSet {
     pub run: String,
-    /// Excited axis (0..3).
-    pub axis: usize,
+    /// Per line, the axis (0..3) whose injected current excited it: a test
+    /// of several axes at once deals its lines to them.
+    pub line_axis: Vec<usize>,
     pub outputs: Vec<String>,
     pub freq_hz: Vec<f64>,
     pub h: Vec<Vec<Complex<f64>>>,
@@ -45,25 +46,28 @@ pub struct FrfSet {
 }
 
 /// The responses a test uses by default: the bearing displacements, the two
-/// inner discs and the bearing currents, in the excited axis' plane.
-pub fn default_outputs(axis: usize) -> Vec<String> {
-    let p = if AXES[axis].starts_with('y') {
-        "y"
-    } else {
-        "z"
-    };
-    vec![
-        format!("bearing_{p}1"),
-        format!("bearing_{p}4"),
-        format!("d2_{p}"),
-        format!("d3_{p}"),
-        format!("current_{p}1"),
-        format!("current_{p}4"),
-    ]
+/// inner discs and the bearing currents, in the excited axes' planes.
+pub fn default_outputs(axes: &[usize]) -> Vec<String> {
+    let mut out = Vec::new();
+    for p in ["y", "z"] {
+        if axes.iter().any(|&a| AXES[a].starts_with(p)) {
+            out.extend([
+                format!("bearing_{p}1"),
+                format!("bearing_{p}4"),
+                format!("d2_{p}"),
+                format!("d3_{p}"),
+                format!("current_{p}1"),
+                format!("current_{p}4"),
+            ]);
+        }
+    }
+    out
 }
 
 /// Reads the FRFs `outputs / injected` of an excitation run, period by
-/// period, and the covariance of their errors across the outputs.
+/// period, and the covariance of their errors across the outputs; in a test
+/// of several axes each line's input is the axis that played it (the others
+/// put no power there, so each line is a single-input estimate).
 ///
 /// The outputs share their noise (the same force noise moves every disc), so
 /// their errors at one line are correlated; weighting them as independent
@@ -74,15 +78,18 @@ pub fn default_outputs(axis: usize) -> Vec<String> {
 /// of freedom, as in [`crate::frf`]'s confidence circle).
 pub fn measure_set(run: &Run, read: &ReadOptions, outputs: Option<&[String]>) -> Result<FrfSet> {
     let t = test_signal(run)?.clone();
-    let axis = AXES
+    let excited = t.excited();
+    // test_signal checked the names.
+    let axes: Vec<usize> = excited
         .iter()
-        .position(|a| *a == t.axis)
-        .ok_or_else(|| Error::data(&run.path, format!("test signal on unknown axis {}", t.axis)))?;
-    let outputs: Vec<String> = outputs.map_or_else(|| default_outputs(axis), <[String]>::to_vec);
+        .filter_map(|x| AXES.iter().position(|a| *a == x.axis))
+        .collect();
+    let outputs: Vec<String> = outputs.map_or_else(|| default_outputs(&axes), <[String]>::to_vec);
     if outputs.is_empty() {
         return Err(Error::arg("--outputs", "", "needs at least one response"));
     }
-    let mut signals = vec![t.input_signal.clone()];
+    let n_in = excited.len();
+    let mut signals: Vec<String> = excited.iter().map(|x| x.input_signal.clone()).collect();
     signals.extend(outputs.iter().cloned());
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); signals.len()];
     let axis_t = run.read(read, &signals, &mut |row| {
@@ -104,12 +111,19 @@ pub fn measure_set(run: &Run, read: &ReadOptions, outputs: Option<&[String]>) ->
             ),
         ));
     }
-    let bins: Vec<usize> = t
-        .lines_hz
+    // (bin, input) per line, from the lowest.
+    let mut lines: Vec<(usize, usize)> = excited
         .iter()
-        .map(|f| (f * t.period_s).round() as usize)
-        .filter(|&k| k >= 1 && k < seg / 2)
+        .enumerate()
+        .flat_map(|(i, x)| {
+            x.lines_hz
+                .iter()
+                .map(move |f| ((f * t.period_s).round() as usize, i))
+        })
+        .filter(|&(k, _)| k >= 1 && k < seg / 2)
         .collect();
+    lines.sort_unstable();
+    let bins: Vec<usize> = lines.iter().map(|l| l.0).collect();
     if bins.is_empty() {
         return Err(Error::data(
             &run.path,
@@ -141,21 +155,21 @@ pub fn measure_set(run: &Run, read: &ReadOptions, outputs: Option<&[String]>) ->
     let n_out = outputs.len();
     let mut h = vec![Vec::with_capacity(bins.len()); n_out];
     let mut cov = Vec::with_capacity(bins.len());
-    for j in 0..bins.len() {
-        let sxx: f64 = (0..periods).map(|p| spectra[0][p][j].norm_sqr()).sum();
+    for (j, &(_, i)) in lines.iter().enumerate() {
+        let sxx: f64 = (0..periods).map(|p| spectra[i][p][j].norm_sqr()).sum();
         let hj: Vec<Complex<f64>> = (0..n_out)
             .map(|o| {
                 (0..periods)
-                    .map(|p| spectra[o + 1][p][j] * spectra[0][p][j].conj())
+                    .map(|p| spectra[o + n_in][p][j] * spectra[i][p][j].conj())
                     .sum::<Complex<f64>>()
                     / sxx
             })
             .collect();
         let mut c = DMatrix::<Complex<f64>>::zeros(n_out, n_out);
         for p in 0..periods {
-            let x = spectra[0][p][j];
+            let x = spectra[i][p][j];
             let r: Vec<Complex<f64>> = (0..n_out)
-                .map(|o| spectra[o + 1][p][j] - hj[o] * x)
+                .map(|o| spectra[o + n_in][p][j] - hj[o] * x)
                 .collect();
             for a in 0..n_out {
                 for b in 0..n_out {
@@ -171,7 +185,7 @@ pub fn measure_set(run: &Run, read: &ReadOptions, outputs: Option<&[String]>) ->
     }
     Ok(FrfSet {
         run: run.name.clone(),
-        axis,
+        line_axis: lines.iter().map(|&(_, i)| axes[i]).collect(),
         outputs,
         freq_hz: bins.iter().map(|&k| k as f64 / t.period_s).collect(),
         h,
@@ -189,7 +203,10 @@ pub fn baseline(sets: &[FrfSet]) -> Result<FrfSet> {
         )
     })?;
     for s in sets {
-        if s.axis != first.axis || s.outputs != first.outputs || s.freq_hz != first.freq_hz {
+        if s.line_axis != first.line_axis
+            || s.outputs != first.outputs
+            || s.freq_hz != first.freq_hz
+        {
             return Err(Error::arg(
                 "--baseline",
                 &s.run,
@@ -222,7 +239,8 @@ pub fn baseline(sets: &[FrfSet]) -> Result<FrfSet> {
 /// The model's FRFs of the excitation test for many rotors.
 pub struct FrfBank {
     pub rotor: RotorSpec,
-    pub axis: usize,
+    /// Per line, the excited axis.
+    pub line_axis: Vec<usize>,
     pub ordering: Ordering,
     pub step_s: f64,
     pub outputs: Vec<String>,
@@ -235,15 +253,29 @@ impl FrfBank {
     pub fn response(&self, rotor: &RotorSpec) -> Result<Vec<Complex<f64>>> {
         let sys = RotorAmbSystem::from_spec(rotor)?;
         let plant = sys.plant(Model::Full, rotor.operation.speed_rad_s)?;
-        let lp = injection_loop(
-            &plant,
-            &sys.controller(),
-            self.ordering,
-            self.step_s,
-            self.axis,
-            &self.outputs,
-        )?;
-        let r = lp.response(&self.freq_hz)?;
+        let n_lines = self.freq_hz.len();
+        let mut r = DMatrix::<Complex<f64>>::zeros(self.outputs.len(), n_lines);
+        let mut axes = self.line_axis.clone();
+        axes.sort_unstable();
+        axes.dedup();
+        for axis in axes {
+            let mine: Vec<usize> = (0..n_lines)
+                .filter(|&k| self.line_axis[k] == axis)
+                .collect();
+            let lp = injection_loop(
+                &plant,
+                &sys.controller(),
+                self.ordering,
+                self.step_s,
+                axis,
+                &self.outputs,
+            )?;
+            let f: Vec<f64> = mine.iter().map(|&k| self.freq_hz[k]).collect();
+            let part = lp.response(&f)?;
+            for (j, &k) in mine.iter().enumerate() {
+                r.column_mut(k).copy_from(&part.column(j));
+            }
+        }
         Ok((0..r.nrows())
             .flat_map(|i| (0..r.ncols()).map(move |k| (i, k)))
             .map(|(i, k)| r[(i, k)])
@@ -288,7 +320,7 @@ impl FrfBank {
         }
         let mut bank = FrfBank {
             rotor: base,
-            axis: test.axis,
+            line_axis: test.line_axis.clone(),
             ordering,
             step_s,
             outputs: test.outputs.clone(),
@@ -404,7 +436,10 @@ fn normal_quantile(p: f64) -> f64 {
 
 /// Fits `test - base` by each candidate.
 pub fn fit(bank: &FrfBank, base: &FrfSet, test: &FrfSet) -> Result<FrfFit> {
-    if test.axis != base.axis || test.outputs != base.outputs || test.freq_hz != base.freq_hz {
+    if test.line_axis != base.line_axis
+        || test.outputs != base.outputs
+        || test.freq_hz != base.freq_hz
+    {
         return Err(Error::arg(
             "TEST",
             &test.run,

@@ -33,7 +33,7 @@ fn set(name: &str, bank: &FrfBank, rotor: &RotorSpec) -> FrfSet {
         .collect();
     FrfSet {
         run: name.into(),
-        axis: 0,
+        line_axis: bank.line_axis.clone(),
         outputs: bank.outputs.clone(),
         freq_hz: bank.freq_hz.clone(),
         h,
@@ -42,13 +42,18 @@ fn set(name: &str, bank: &FrfBank, rotor: &RotorSpec) -> FrfSet {
 }
 
 fn bank() -> FrfBank {
+    bank_of(&[0])
+}
+
+/// A bank of 30 lines dealt to `axes` in turn, as the generator deals them.
+fn bank_of(axes: &[usize]) -> FrfBank {
     let freq_hz: Vec<f64> = (0..30)
         .map(|k| 20.0 * 50f64.powf(k as f64 / 29.0))
         .collect();
     let template = FrfSet {
         run: "template".into(),
-        axis: 0,
-        outputs: default_outputs(0),
+        line_axis: (0..30).map(|k| axes[k % axes.len()]).collect(),
+        outputs: default_outputs(axes),
         freq_hz,
         h: Vec::new(),
         cov: Vec::new(),
@@ -123,7 +128,7 @@ fn tests_of_another_signal_are_refused() {
     let bank = bank();
     let healthy = set("base", &bank, &bank.rotor);
     let mut other = healthy.clone();
-    other.axis = 1;
+    other.line_axis[3] = 1;
     other.run = "other".into();
     let e = baseline(&[healthy.clone(), other.clone()])
         .unwrap_err()
@@ -133,4 +138,43 @@ fn tests_of_another_signal_are_refused() {
     let e = fit(&bank, &base, &other).unwrap_err().to_string();
     assert!(e.contains("other") && e.contains("not the baseline"), "{e}");
     assert!(baseline(&[]).is_err());
+}
+
+#[test]
+fn a_test_of_several_axes_takes_each_line_from_its_own_axis() {
+    // y1 and y4 at once: each line's responses are those of a test of its
+    // axis alone.
+    let both = bank_of(&[0, 1]);
+    let r = both.response(&both.rotor).unwrap();
+    let n = both.freq_hz.len();
+    for axis in [0, 1] {
+        let alone = bank_of(&[axis]);
+        let a = alone.response(&alone.rotor).unwrap();
+        for k in (0..n).filter(|k| both.line_axis[*k] == axis) {
+            for o in 0..both.outputs.len() {
+                assert_eq!(
+                    r[o * n + k],
+                    a[o * n + k],
+                    "axis {axis} line {k} output {o}"
+                );
+            }
+        }
+    }
+    // A y4 actuator fault seen by a test of all four axes (both planes'
+    // outputs): found, its factor too, and told from the y1 actuator.
+    let all = bank_of(&[0, 1, 2, 3]);
+    assert_eq!(all.outputs.len(), 12);
+    let base = baseline(&[set("base", &all, &all.rotor)]).unwrap();
+    let actuator = Suspect::Bearing {
+        axis: Axis::Y4,
+        component: Component::Actuator,
+    };
+    let test = set(
+        "act",
+        &all,
+        &faulty_rotor(&all.rotor, &actuator, Some(0.95), None),
+    );
+    let f = fit(&all, &base, &test).unwrap();
+    assert!(f.detected && f.suspect == actuator, "{f:?}");
+    assert!((f.severity - 0.95).abs() < 0.002, "{}", f.severity);
 }

@@ -26,7 +26,8 @@
 //! axis' control current, where the standard injects between controller and
 //! power amplifier: `current = kp (c~ x) + injected`, with
 //! `injected = excitation_<axis>` (an input, direct feedthrough) plus, on
-//! the axis `excitation_axis`, the built-in generator
+//! the axis `excitation_axis` (or the axes of `excitation_axes`, a
+//! multisine's lines dealt to them in turn), the built-in generator
 //! (`rotor_core::excitation`: multisine, logarithmic sweep or PRBS),
 //! evaluated at the end of each step. `injected_<axis>` reports it, so the
 //! ratio of `current_<axis>` to `injected_<axis>` is the axis' sensitivity
@@ -58,7 +59,8 @@ pub mod vr {
     pub const KS: ValueReference = 13;
     pub const KP: ValueReference = 14;
     /// The generator: kind, axis, lines (Int32), seed (UInt64), then the
-    /// Float64 amplitude, band, period and the current limit.
+    /// Float64 amplitude, band, period and the current limit; the axes'
+    /// mask (Int32) came later.
     pub const EXC_KIND: ValueReference = 15;
     pub const EXC_AXIS: ValueReference = 16;
     pub const EXC_LINES: ValueReference = 17;
@@ -68,6 +70,7 @@ pub mod vr {
     pub const EXC_F_MAX: ValueReference = 21;
     pub const EXC_PERIOD: ValueReference = 22;
     pub const CURRENT_LIMIT: ValueReference = 23;
+    pub const EXC_AXES: ValueReference = 24;
     /// `bearing_<axis>` inputs: `INPUT + axis`.
     pub const INPUT: ValueReference = 100;
     /// `excitation_<axis>` inputs: `EXCITATION + axis`.
@@ -144,7 +147,17 @@ static VARIABLES: StaticTable<Vec<Variable>> = StaticTable::new(|| {
             .start(Value::I32(exc.axis as i32))
             .min(Value::I32(0))
             .max(Value::I32(3))
-            .description("Axis the generator drives: 0 y1, 1 y4, 2 z1, 3 z4"),
+            .description(
+                "Axis the generator drives: 0 y1, 1 y4, 2 z1, 3 z4 (when excitation_axes is 0)",
+            ),
+    );
+    v.push(
+        Variable::i32("excitation_axes", vr::EXC_AXES)
+            .parameter()
+            .start(Value::I32(exc.axes as i32))
+            .min(Value::I32(0))
+            .max(Value::I32(15))
+            .description("Several axes at once (multisine only): sum of 1 y1, 2 y4, 4 z1, 8 z4; the lines are dealt to them in turn from the lowest, so each line is excited on one axis, each axis' signal at excitation_amplitude_a peak; 0: excitation_axis alone [1]"),
     );
     v.push(
         Variable::i32("excitation_lines", vr::EXC_LINES)
@@ -248,11 +261,11 @@ static VARIABLES: StaticTable<Vec<Variable>> = StaticTable::new(|| {
 
 /// Serialized state: format tag, initialised flag, then [`N_SERIAL_F64`]
 /// Float64 (14 parameters, 4 displacements, 24 states, 4 excitation inputs,
-/// the generator's 5 reals, the clock) and the generator's 4 integers as
+/// the generator's 5 reals, the clock) and the generator's 5 integers as
 /// 8 bytes each.
-const STATE_FORMAT: u32 = 3;
+const STATE_FORMAT: u32 = 4;
 const N_SERIAL_F64: usize = 14 + 4 + 24 + 4 + 5 + 1;
-const N_SERIAL_INT: usize = 4;
+const N_SERIAL_INT: usize = 5;
 const SERIAL_BYTES: usize = 5 + 8 * (N_SERIAL_F64 + N_SERIAL_INT);
 
 /// The controller model behind the FMU.
@@ -477,6 +490,7 @@ impl FmuModel for AmbController {
         Ok(match r {
             vr::EXC_KIND => self.excitation.kind.code(),
             vr::EXC_AXIS => self.excitation.axis as i32,
+            vr::EXC_AXES => self.excitation.axes as i32,
             vr::EXC_LINES => self.excitation.lines as i32,
             r => return Err(ModelError::unknown_vr(r, "Int32")),
         })
@@ -490,6 +504,7 @@ impl FmuModel for AmbController {
                     .map_err(|e| ModelError::invalid("excitation_kind", v, &e.to_string()))?
             }
             vr::EXC_AXIS => self.excitation.axis = v.clamp(0, 3) as usize,
+            vr::EXC_AXES => self.excitation.axes = v.clamp(0, 15) as u8,
             vr::EXC_LINES => self.excitation.lines = v.max(1) as u32,
             r => return Err(ModelError::unknown_vr(r, "Int32")),
         }
@@ -527,7 +542,11 @@ impl FmuModel for AmbController {
             log.event(&format!(
                 "test signal: {} on {}, {} A peak, {}-{} Hz, period {} s",
                 e.kind.name(),
-                AXES[e.axis],
+                e.excited_axes()
+                    .iter()
+                    .map(|&a| AXES[a])
+                    .collect::<Vec<_>>()
+                    .join(", "),
                 e.amplitude_a,
                 e.f_min_hz,
                 e.f_max_hz,
@@ -587,7 +606,13 @@ impl FmuModel for AmbController {
         for v in values {
             out.extend_from_slice(&v.to_le_bytes());
         }
-        for i in [e.kind.code() as u64, e.axis as u64, e.lines as u64, e.seed] {
+        for i in [
+            e.kind.code() as u64,
+            e.axis as u64,
+            e.lines as u64,
+            e.seed,
+            e.axes as u64,
+        ] {
             out.extend_from_slice(&i.to_le_bytes());
         }
         out
@@ -624,7 +649,7 @@ impl FmuModel for AmbController {
             .ok()
             .and_then(|c| ExcitationKind::from_code(c).ok())
             .ok_or_else(corrupt)?;
-        if n[1] > 3 || n[2] == 0 || n[2] > i32::MAX as u64 {
+        if n[1] > 3 || n[2] == 0 || n[2] > i32::MAX as u64 || n[4] > 15 {
             return Err(corrupt());
         }
         let mut next = AmbController {
@@ -639,6 +664,7 @@ impl FmuModel for AmbController {
             excitation: ExcitationSpec {
                 kind,
                 axis: n[1] as usize,
+                axes: n[4] as u8,
                 amplitude_a: f[46],
                 f_min_hz: f[47],
                 f_max_hz: f[48],

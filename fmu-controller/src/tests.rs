@@ -492,6 +492,7 @@ fn generator_adds_its_signal_to_the_current_of_its_axis() {
     let g = ExcitationSpec {
         kind: ExcitationKind::Multisine,
         axis: 2,
+        axes: 0,
         amplitude_a: 0.05,
         f_min_hz: 10.0,
         f_max_hz: 800.0,
@@ -528,6 +529,60 @@ fn generator_adds_its_signal_to_the_current_of_its_axis() {
 }
 
 #[test]
+fn generator_on_several_axes_plays_each_axis_its_own_lines() {
+    use rotor_core::excitation::{ExcitationKind, ExcitationSpec};
+    // y1 and z4 at once.
+    let f = excited2();
+    assert_eq!(set_i32_2(&f, vr::EXC_AXES, 0b1001), OK2);
+    f.init();
+    let g = ExcitationSpec {
+        kind: ExcitationKind::Multisine,
+        axis: 2,
+        axes: 0b1001,
+        amplitude_a: 0.05,
+        f_min_hz: 10.0,
+        f_max_hz: 800.0,
+        period_s: 0.1,
+        lines: 40,
+        seed: 1,
+    }
+    .generator(0.307)
+    .unwrap();
+    let h = 1e-4;
+    let mut t = 0.0;
+    let mut peak = [0.0f64; 4];
+    for k in 0..1000 {
+        set_inputs2(&f, t);
+        assert_eq!(f.step(t, h), OK2);
+        t += h;
+        for axis in 0..4u32 {
+            let v = f.get(vr::INJECTED + axis);
+            assert_eq!(
+                v.to_bits(),
+                g.on_axis_a(axis as usize, t).to_bits(),
+                "step {k}"
+            );
+            peak[axis as usize] = peak[axis as usize].max(v.abs());
+        }
+    }
+    // Each excited axis reaches its own peak; excitation_axis (z1) is not one.
+    assert!(peak[0] > 0.045 && peak[0] <= 0.0505, "{peak:?}");
+    assert!(peak[3] > 0.045 && peak[3] <= 0.0505, "{peak:?}");
+    assert_eq!([peak[1], peak[2]], [0.0, 0.0]);
+    // A mask beyond the four axes is refused at the set; a PRBS on two axes
+    // at initialization.
+    let k = Fmu2::new();
+    assert_eq!(set_i32_2(&k, vr::EXC_AXES, 16), ERR2);
+    let p = excited2();
+    assert_eq!(set_i32_2(&p, vr::EXC_KIND, 3), OK2);
+    assert_eq!(set_i32_2(&p, vr::EXC_AXES, 3), OK2);
+    unsafe {
+        assert_eq!(f2::fmi2EnterInitializationMode(p.0), OK2);
+        assert_eq!(f2::fmi2ExitInitializationMode(p.0), ERR2);
+    }
+}
+
+#[test]
 fn external_excitation_passes_straight_to_the_current() {
     let f = Fmu2::new();
     f.init();
@@ -541,6 +596,7 @@ fn external_excitation_passes_straight_to_the_current() {
 #[test]
 fn generator_state_restores_bit_identically() {
     let f = excited2();
+    assert_eq!(set_i32_2(&f, vr::EXC_AXES, 0b0110), OK2);
     f.init();
     let h = 1e-4;
     let injected = |f: &Fmu2, t0: f64, n: usize| {

@@ -79,6 +79,14 @@ pub struct ExcitationSpec {
     pub kind: ExcitationKind,
     /// Axis index in [`AXES`] order (y1, y4, z1, z4).
     pub axis: usize,
+    /// Several axes at once (multisine only): bit `i` excites `AXES[i]`
+    /// (1 y1, 2 y4, 4 z1, 8 z4); 0 is `axis` alone. The lines are dealt to
+    /// the excited axes in turn, from the lowest up, so that each line is
+    /// excited on one axis only: one test measures every column of the
+    /// loop's frequency-response matrix the axes span, on interleaved
+    /// lines, each axis' signal scaled to `amplitude_a` peak by itself (a
+    /// coil's limit is its own).
+    pub axes: u8,
     /// Peak of the injected current [A].
     pub amplitude_a: f64,
     /// Lower band edge [Hz].
@@ -99,6 +107,7 @@ impl Default for ExcitationSpec {
         ExcitationSpec {
             kind: ExcitationKind::Off,
             axis: 0,
+            axes: 0,
             amplitude_a: 0.02,
             f_min_hz: 5.0,
             f_max_hz: 2000.0,
@@ -136,6 +145,24 @@ impl ExcitationSpec {
                 "excitation_axis",
                 self.axis,
                 "must be 0 (y1), 1 (y4), 2 (z1) or 3 (z4)",
+            ));
+        }
+        if self.axes > 15 {
+            return Err(RotorError::invalid(
+                "excitation_axes",
+                self.axes,
+                "must be 0 (excitation_axis alone) or a sum of 1 (y1), 2 (y4), 4 (z1), 8 (z4)",
+            ));
+        }
+        let n_axes = self.excited_axes().len();
+        if n_axes > 1 && self.kind != ExcitationKind::Multisine {
+            return Err(RotorError::invalid(
+                "excitation_axes",
+                self.axes,
+                format!(
+                    "several axes at once need a multisine (their lines interleaved); a {} would excite every axis on the same frequencies",
+                    self.kind.name()
+                ),
             ));
         }
         if !(self.amplitude_a.is_finite() && self.amplitude_a >= 0.0) {
@@ -223,6 +250,16 @@ impl ExcitationSpec {
                         ));
                     }
                 }
+                let n_lines = self.harmonics().len();
+                if n_lines > 0 && n_lines < n_axes {
+                    return Err(RotorError::invalid(
+                        "excitation_lines",
+                        self.lines,
+                        format!(
+                            "the band holds {n_lines} lines for {n_axes} excited axes: each axis needs one at least"
+                        ),
+                    ));
+                }
                 if self.harmonic_range().is_none() {
                     return Err(RotorError::invalid(
                         "excitation_period_s",
@@ -285,14 +322,31 @@ impl ExcitationSpec {
 }
 
 #[derive(Debug, Clone, PartialEq)]
+struct Lines {
+    harmonics: Vec<u64>,
+    phases: Vec<f64>,
+    line_amplitude_a: f64,
+}
+
+impl Lines {
+    /// The signal at `x` periods into the period.
+    fn at(&self, x: f64) -> f64 {
+        self.line_amplitude_a
+            * self
+                .harmonics
+                .iter()
+                .zip(&self.phases)
+                .map(|(&k, &p)| (2.0 * PI * frac(k as f64 * x) + p).sin())
+                .sum::<f64>()
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
 enum Wave {
     Off,
-    /// Harmonic numbers, phases [rad] and the per-line amplitude [A].
-    Multisine {
-        harmonics: Vec<u64>,
-        phases: Vec<f64>,
-        line_amplitude_a: f64,
-    },
+    /// Per excited axis (index in [`AXES`]): its harmonic numbers, phases
+    /// [rad] and per-line amplitude [A].
+    Multisine(Vec<(usize, Lines)>),
     Sweep,
     /// One period of the sequence (0/1) and its clock [Hz].
     Prbs {
@@ -347,33 +401,65 @@ impl ExcitationSpec {
             .map(|&k| k as f64 / self.period_s)
             .collect()
     }
+
+    /// The excited axes in [`AXES`] order: `axis` alone when `axes` is 0.
+    pub fn excited_axes(&self) -> Vec<usize> {
+        if self.axes == 0 {
+            vec![self.axis]
+        } else {
+            (0..AXES.len())
+                .filter(|i| self.axes & (1 << i) != 0)
+                .collect()
+        }
+    }
+
+    /// The lines [Hz] on one axis (every line with one axis excited; none
+    /// on an axis the test leaves alone).
+    pub fn lines_on_axis_hz(&self, axis: usize) -> Vec<f64> {
+        let axes = self.excited_axes();
+        let Some(rank) = axes.iter().position(|&a| a == axis) else {
+            return Vec::new();
+        };
+        self.lines_hz()
+            .into_iter()
+            .enumerate()
+            .filter(|(j, _)| j % axes.len() == rank)
+            .map(|(_, f)| f)
+            .collect()
+    }
 }
 
 fn multisine(spec: &ExcitationSpec) -> Wave {
     let harmonics = spec.harmonics();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.seed);
+    // Drawn for every line in turn, whatever axis it goes to: one axis' test
+    // plays the phases it played before axes could be several.
     let phases: Vec<f64> = harmonics
         .iter()
         .map(|_| 2.0 * PI * rng.random::<f64>())
         .collect();
-    // Unit lines' peak on a fine grid over one period.
+    let axes = spec.excited_axes();
+    let n = axes.len();
     let k_max = *harmonics.last().expect("at least one line") as usize;
     let m = (PEAK_GRID_PER_CYCLE * k_max).clamp(1024, MAX_PEAK_GRID);
-    let mut peak = 0.0f64;
-    for j in 0..m {
-        let x = j as f64 / m as f64;
-        let v: f64 = harmonics
-            .iter()
-            .zip(&phases)
-            .map(|(&k, &p)| (2.0 * PI * frac(k as f64 * x) + p).sin())
-            .sum();
-        peak = peak.max(v.abs());
-    }
-    Wave::Multisine {
-        harmonics,
-        phases,
-        line_amplitude_a: spec.amplitude_a / peak,
-    }
+    Wave::Multisine(
+        axes.iter()
+            .enumerate()
+            .map(|(rank, &axis)| {
+                let mut lines = Lines {
+                    harmonics: harmonics.iter().skip(rank).step_by(n).copied().collect(),
+                    phases: phases.iter().skip(rank).step_by(n).copied().collect(),
+                    line_amplitude_a: 1.0,
+                };
+                // Unit lines' peak on a fine grid over one period.
+                let peak = (0..m)
+                    .map(|j| lines.at(j as f64 / m as f64).abs())
+                    .fold(0.0f64, f64::max);
+                lines.line_amplitude_a = spec.amplitude_a / peak;
+                (axis, lines)
+            })
+            .collect(),
+    )
 }
 
 /// Feedback taps (bit numbers from 1 at the least significant end) of
@@ -431,8 +517,14 @@ impl Generator {
         &self.spec
     }
 
-    /// The injected current at time `t` [s] (0 when off).
+    /// The injected current on the (first) excited axis at time `t` [s]
+    /// (0 when off).
     pub fn value_a(&self, t: f64) -> f64 {
+        self.on_axis_a(self.spec.excited_axes()[0], t)
+    }
+
+    /// The signal on `axis` at `t` [s]: 0 on an axis the test leaves alone.
+    pub fn on_axis_a(&self, axis: usize, t: f64) -> f64 {
         let s = &self.spec;
         // Position in the period, in periods: [0, 1).
         let x = frac(t / s.period_s);
@@ -441,18 +533,11 @@ impl Generator {
         let x = if x > 1.0 - 1e-9 { 0.0 } else { x };
         match &self.wave {
             Wave::Off => 0.0,
-            Wave::Multisine {
-                harmonics,
-                phases,
-                line_amplitude_a,
-            } => {
-                line_amplitude_a
-                    * harmonics
-                        .iter()
-                        .zip(phases)
-                        .map(|(&k, &p)| (2.0 * PI * frac(k as f64 * x) + p).sin())
-                        .sum::<f64>()
-            }
+            Wave::Multisine(per_axis) => per_axis
+                .iter()
+                .find(|(a, _)| *a == axis)
+                .map_or(0.0, |(_, lines)| lines.at(x)),
+            _ if axis != s.axis => 0.0,
             Wave::Sweep => {
                 // Eq. of a logarithmic sweep: f(tau) = f0 r^(tau/T), r = f1/f0.
                 let ln_r = (s.f_max_hz / s.f_min_hz).ln();
@@ -463,16 +548,6 @@ impl Generator {
                 let j = ((x * s.period_s * clock_hz) as usize).min(bits.len() - 1);
                 s.amplitude_a * (2.0 * bits[j] as f64 - 1.0)
             }
-        }
-    }
-
-    /// The signal on `axis` at `t`: [`Self::value_a`] on the excited axis, 0
-    /// on the others.
-    pub fn on_axis_a(&self, axis: usize, t: f64) -> f64 {
-        if axis == self.spec.axis {
-            self.value_a(t)
-        } else {
-            0.0
         }
     }
 
@@ -508,19 +583,7 @@ mod tests {
 
     /// DFT of one period sampled at `m` points, one-sided amplitude per bin.
     fn line_amplitudes(g: &Generator, m: usize) -> Vec<f64> {
-        let t = g.spec().period_s;
-        let x: Vec<f64> = (0..m).map(|j| g.value_a(j as f64 * t / m as f64)).collect();
-        (0..m / 2)
-            .map(|k| {
-                let (mut re, mut im) = (0.0, 0.0);
-                for (j, v) in x.iter().enumerate() {
-                    let a = -2.0 * PI * (k * j) as f64 / m as f64;
-                    re += v * a.cos();
-                    im += v * a.sin();
-                }
-                2.0 * (re * re + im * im).sqrt() / m as f64
-            })
-            .collect()
+        axis_amplitudes(g, g.spec().axis, m)
     }
 
     #[test]
@@ -544,6 +607,81 @@ mod tests {
             .map(|j| g.value_a(j as f64 * 0.5 / 20000.0).abs())
             .fold(0.0, f64::max);
         assert!(peak <= 0.05 * 1.01 && peak > 0.05 * 0.99, "{peak}");
+    }
+
+    /// DFT amplitude per bin of `axis`' signal over one period.
+    fn axis_amplitudes(g: &Generator, axis: usize, m: usize) -> Vec<f64> {
+        let t = g.spec().period_s;
+        let x: Vec<f64> = (0..m)
+            .map(|j| g.on_axis_a(axis, j as f64 * t / m as f64))
+            .collect();
+        (0..m / 2)
+            .map(|k| {
+                let (mut re, mut im) = (0.0, 0.0);
+                for (j, v) in x.iter().enumerate() {
+                    let a = -2.0 * PI * (k * j) as f64 / m as f64;
+                    re += v * a.cos();
+                    im += v * a.sin();
+                }
+                2.0 * (re * re + im * im).sqrt() / m as f64
+            })
+            .collect()
+    }
+
+    #[test]
+    fn several_axes_share_the_lines_each_on_one_axis_at_its_own_peak() {
+        // y1, y4 and z4: lines dealt in turn from the lowest.
+        let s = ExcitationSpec {
+            axes: 0b1011,
+            ..spec(ExcitationKind::Multisine)
+        };
+        let g = s.generator(0.3).unwrap();
+        assert_eq!(s.excited_axes(), vec![0, 1, 3]);
+        let all = s.lines_hz();
+        let per: Vec<Vec<f64>> = (0..4).map(|a| s.lines_on_axis_hz(a)).collect();
+        assert!(per[2].is_empty());
+        assert_eq!(per[0][0], all[0]);
+        assert_eq!(per[1][0], all[1]);
+        assert_eq!(per[3][0], all[2]);
+        assert_eq!(per.iter().map(Vec::len).sum::<usize>(), all.len());
+        let m = 4096;
+        for axis in 0..4 {
+            let amp = axis_amplitudes(&g, axis, m);
+            let on: Vec<usize> = per[axis]
+                .iter()
+                .map(|f| (f * 0.5).round() as usize)
+                .collect();
+            for (k, a) in amp.iter().enumerate().skip(1) {
+                if on.contains(&k) {
+                    assert!((a / amp[on[0]] - 1.0).abs() < 1e-9, "axis {axis} line {k}");
+                } else {
+                    assert!(*a < 1e-12, "axis {axis} bin {k}: {a}");
+                }
+            }
+            if axis != 2 {
+                let peak = (0..20000)
+                    .map(|j| g.on_axis_a(axis, j as f64 * 0.5 / 20000.0).abs())
+                    .fold(0.0, f64::max);
+                assert!(
+                    peak <= 0.05 * 1.01 && peak > 0.05 * 0.99,
+                    "axis {axis}: {peak}"
+                );
+            }
+        }
+        // One axis named by the mask plays what excitation_axis plays.
+        let one = ExcitationSpec {
+            axes: 0b0100,
+            ..spec(ExcitationKind::Multisine)
+        };
+        let alone = ExcitationSpec {
+            axis: 2,
+            ..spec(ExcitationKind::Multisine)
+        };
+        let (a, b) = (one.generator(0.3).unwrap(), alone.generator(0.3).unwrap());
+        for j in 0..20 {
+            let t = 0.0371 * j as f64;
+            assert_eq!(a.on_axis_a(2, t).to_bits(), b.on_axis_a(2, t).to_bits());
+        }
     }
 
     #[test]
@@ -646,6 +784,20 @@ mod tests {
         })
         .contains("current_limit_a = 0.3"));
         assert!(e(ExcitationSpec { axis: 4, ..base }).contains("excitation_axis"));
+        assert!(e(ExcitationSpec { axes: 16, ..base }).contains("excitation_axes"));
+        assert!(e(ExcitationSpec {
+            kind: ExcitationKind::Prbs,
+            axes: 3,
+            ..base
+        })
+        .contains("need a multisine"));
+        assert!(e(ExcitationSpec {
+            axes: 15,
+            f_min_hz: 10.0,
+            f_max_hz: 14.0,
+            ..base
+        })
+        .contains("holds 3 lines for 4 excited axes"));
         assert!(e(ExcitationSpec {
             f_max_hz: 5.0,
             ..base

@@ -177,3 +177,43 @@ def test_frf_location_on_the_shipped_excited_cases(tmp_path):
     r = diagnose("frf-locate", "--baseline", str(out / "excited-healthy-1.csv"),
                  str(ROOT / "scenarios" / "excited.toml"), "--", str(out / "excited-healthy-test.csv"), check=False)
     assert r.returncode == 2 and "panicked" not in r.stderr
+
+
+def test_four_axes_at_once_grade_like_four_tests(tmp_path):
+    """scenarios/sensitivity-all-axes.toml: one 20 s run, the multisine's
+    lines dealt to the four axes. Each axis' measured sensitivity is the
+    model's within 2 % at its peak and within the 95 % circles on most of its
+    own lines; a cross response (bearing_y4 / injected_y1, the y1 loop's
+    current felt at the y4 bearing) too. Every line is excited on one axis
+    only: the others' injected currents carry no power there."""
+    _cosim.run("run", ROOT / "scenarios" / "sensitivity-all-axes.toml", "--out", tmp_path)
+    peak, _ = model_peak()
+    graded = diagnose_json("sensitivity", str(tmp_path))["axes"]
+    assert sorted(a["axis"] for a in graded) == ["y1", "y4", "z1", "z4"]
+    for a in graded:
+        print(f"{a['axis']}: measured {a['peak']:.4f} ({a['peak_low']:.4f}..{a['peak_high']:.4f}), "
+              f"model in CI on {a['model_inside_ci']}/{a['lines']} lines")
+        assert abs(a["peak"] / peak - 1) < 0.02
+        assert a["zone"] == "A" and a["warning"] is None
+        assert a["peak_low"] <= a["model_peak_on_lines"] <= a["peak_high"] * 1.01
+        assert a["model_inside_ci"] >= 0.85 * a["lines"]
+    run = tmp_path / "sensitivity-all-axes.csv"
+    side = json.loads((tmp_path / "sensitivity-all-axes.json").read_text())["excitation"]
+    lines = {x["axis"]: x["lines_hz"] for x in side["axes"]}
+    assert sorted(lines) == ["y1", "y4", "z1", "z4"]
+    every = sorted(f for v in lines.values() for f in v)
+    assert every == side["lines_hz"] and len(set(every)) == len(every)
+    cross = diagnose_json("frf", str(run), "--input", "controller.injected_y1", "--output", "bearing_y4")["runs"][0]
+    assert [l["freq_hz"] for l in cross["lines"]] == pytest.approx(lines["y1"], rel=1e-12)
+    assert cross["model_inside_ci"]["inside"] >= 0.85 * cross["model_inside_ci"]["lines"]
+    # The other axes put no power on y1's lines.
+    import csv as _csv
+    with open(run) as f:
+        rows = list(_csv.reader(f))
+    head = rows[0]
+    period = 2500  # samples of 1 s at 2.5 kHz
+    for axis in ["y4", "z1", "z4"]:
+        x = np.array([float(r[head.index(f"controller.injected_{axis}")]) for r in rows[1 + period:1 + 2 * period]])
+        X = np.fft.rfft(x)
+        k = [round(f) for f in lines["y1"]]
+        assert np.abs(X[k]).max() < 1e-9 * np.abs(X).max()

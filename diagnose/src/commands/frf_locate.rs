@@ -23,7 +23,7 @@ pub struct Args {
     /// Healthy excitation runs of the same test (records or directories).
     #[arg(long, required = true, num_args = 1.., value_name = "RUN")]
     pub baseline: Vec<PathBuf>,
-    /// Responses to fit (default: the excited plane's bearings, inner discs and bearing currents).
+    /// Responses to fit (default: the excited planes' bearings, inner discs and bearing currents).
     #[arg(long, value_delimiter = ',', value_name = "A,B,..")]
     pub outputs: Vec<String>,
     #[command(flatten)]

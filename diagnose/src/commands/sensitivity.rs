@@ -17,7 +17,7 @@ use crate::common::{check_svg_path, emit, emit_json};
 use crate::data::{runs_at, Run};
 use crate::error::{Error, Result};
 use crate::excitation::{
-    coil_headroom, measure, model_loop, system_of, test_signal, Measured, Segmenting,
+    coil_headroom, injected_axis, measure, model_loop, system_of, test_signal, Measured, Segmenting,
 };
 use crate::plot;
 use crate::runargs::ColumnArgs;
@@ -119,29 +119,35 @@ pub fn grade(args: &Args) -> Result<Vec<AxisSensitivity>> {
         skip_s: None,
         confidence: args.confidence,
     };
-    runs.iter()
-        .map(|run| {
-            let t = test_signal(run)?.clone();
+    // A test of several axes at once measures each axis' S on its own lines.
+    let mut out = Vec::new();
+    for run in &runs {
+        let t = test_signal(run)?.clone();
+        let warning = coil_headroom(run, &read);
+        for x in t.excited() {
             let m = measure(
                 run,
                 &read,
-                &t.input_signal,
-                &format!("current_{}", t.axis),
+                &x.input_signal,
+                &format!("current_{}", x.axis),
                 seg,
             )?;
             let mut a = axis_sensitivity(run, &m, args.max_relative_ci)?;
-            a.warning = coil_headroom(run, &read);
-            Ok(a)
-        })
-        .collect()
+            a.warning = warning.clone();
+            out.push(a);
+        }
+    }
+    Ok(out)
 }
 
 fn axis_sensitivity(run: &Run, m: &Measured, max_rel: f64) -> Result<AxisSensitivity> {
-    let test = m.test.as_ref().expect("an excitation run");
-    let axis = AXES.iter().position(|a| *a == test.axis).ok_or_else(|| {
+    let axis = injected_axis(&m.input).ok_or_else(|| {
         Error::data(
             &run.path,
-            format!("test signal on unknown axis {}", test.axis),
+            format!(
+                "test signal {} is no injected current of y1, y4, z1 or z4",
+                m.input
+            ),
         )
     })?;
     let sys = system_of(run)?;
@@ -180,7 +186,7 @@ fn axis_sensitivity(run: &Run, m: &Measured, max_rel: f64) -> Result<AxisSensiti
             &run.path,
             format!(
                 "no line of S on axis {} has a confidence radius within {max_rel} of |S|: raise the test amplitude or the periods",
-                test.axis
+                AXES[axis]
             ),
         )
     })?;
@@ -206,7 +212,7 @@ fn axis_sensitivity(run: &Run, m: &Measured, max_rel: f64) -> Result<AxisSensiti
     }
     Ok(AxisSensitivity {
         run: m.run.clone(),
-        axis: test.axis.clone(),
+        axis: AXES[axis].to_string(),
         peak,
         peak_frequency_hz: est.freq_hz[k],
         peak_low: (peak - r).max(0.0),

@@ -53,6 +53,47 @@ pub struct TestSignal {
     /// A multisine's lines [Hz] (empty for a sweep or PRBS).
     #[serde(default)]
     pub lines_hz: Vec<f64>,
+    /// Every excited axis with its own lines (several when the lines were
+    /// dealt to several axes; absent in sidecars older than that).
+    #[serde(default)]
+    pub axes: Vec<ExcitedAxis>,
+}
+
+/// One axis of a test: where its current went in and on which lines.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+pub struct ExcitedAxis {
+    /// y1, y4, z1 or z4.
+    pub axis: String,
+    /// The recorded injected current (`controller.injected_<axis>`).
+    pub input_signal: String,
+    /// The multisine's lines on this axis [Hz].
+    #[serde(default)]
+    pub lines_hz: Vec<f64>,
+}
+
+impl TestSignal {
+    /// The excited axes: `axes`, or the one `axis` with all the lines.
+    pub fn excited(&self) -> Vec<ExcitedAxis> {
+        if self.axes.is_empty() {
+            vec![ExcitedAxis {
+                axis: self.axis.clone(),
+                input_signal: self.input_signal.clone(),
+                lines_hz: self.lines_hz.clone(),
+            }]
+        } else {
+            self.axes.clone()
+        }
+    }
+
+    /// The lines on the axis whose injected current is `input` (all the
+    /// lines when `input` is none of the test's injected currents).
+    pub fn lines_for_input_hz(&self, input: &str) -> Vec<f64> {
+        let bare = |s: &str| s.rsplit('.').next().unwrap_or(s).to_string();
+        self.excited()
+            .into_iter()
+            .find(|a| bare(&a.input_signal) == bare(input))
+            .map_or_else(|| self.lines_hz.clone(), |a| a.lines_hz)
+    }
 }
 
 /// The controller FMU's transfer function and gains as run.

@@ -217,6 +217,7 @@ mod tests {
         let spec = ExcitationSpec {
             kind: ExcitationKind::Multisine,
             axis: 1,
+            axes: 0,
             amplitude_a: 0.01,
             f_min_hz: 250.0,
             f_max_hz: 250.0,
