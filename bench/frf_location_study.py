@@ -19,6 +19,11 @@ bearing signals' standard deviation on the shipped rotor; the model assumes
 none, and the controller feeds it back) and the disc force noise intensity
 drawn within a factor 2 of the file's; results go to
 bench/data/frf_location_study_noise<F>.json.
+
+`--excitation` takes another test signal (a cosim excitation table, e.g. the
+four axes at once: `axes = ["y1", "y4", "z1", "z4"]`); `--calibrate` builds
+the model bank from the machine's rotor calibrated on six 100 s healthy runs
+of normal operation (`diagnose calibrate`) instead of the rotor file.
 """
 
 import argparse

@@ -482,17 +482,12 @@ fn excited2() -> Fmu2 {
     f
 }
 
-#[test]
-fn generator_adds_its_signal_to_the_current_of_its_axis() {
-    use rotor_core::excitation::{ExcitationKind, ExcitationSpec};
-    let f = excited2();
-    f.init();
-    let quiet = Fmu2::new();
-    quiet.init();
-    let g = ExcitationSpec {
-        kind: ExcitationKind::Multisine,
+/// [`excited2`]'s generator settings, on `axes` (0: z1 alone).
+fn excited2_spec(axes: u8) -> rotor_core::excitation::ExcitationSpec {
+    rotor_core::excitation::ExcitationSpec {
+        kind: rotor_core::excitation::ExcitationKind::Multisine,
         axis: 2,
-        axes: 0,
+        axes,
         amplitude_a: 0.05,
         f_min_hz: 10.0,
         f_max_hz: 800.0,
@@ -500,8 +495,15 @@ fn generator_adds_its_signal_to_the_current_of_its_axis() {
         lines: 40,
         seed: 1,
     }
-    .generator(0.307)
-    .unwrap();
+}
+
+#[test]
+fn generator_adds_its_signal_to_the_current_of_its_axis() {
+    let f = excited2();
+    f.init();
+    let quiet = Fmu2::new();
+    quiet.init();
+    let g = excited2_spec(0).generator(0.307).unwrap();
     let h = 1e-4;
     let mut t = 0.0;
     let mut peak = 0.0f64;
@@ -530,24 +532,11 @@ fn generator_adds_its_signal_to_the_current_of_its_axis() {
 
 #[test]
 fn generator_on_several_axes_plays_each_axis_its_own_lines() {
-    use rotor_core::excitation::{ExcitationKind, ExcitationSpec};
     // y1 and z4 at once.
     let f = excited2();
     assert_eq!(set_i32_2(&f, vr::EXC_AXES, 0b1001), OK2);
     f.init();
-    let g = ExcitationSpec {
-        kind: ExcitationKind::Multisine,
-        axis: 2,
-        axes: 0b1001,
-        amplitude_a: 0.05,
-        f_min_hz: 10.0,
-        f_max_hz: 800.0,
-        period_s: 0.1,
-        lines: 40,
-        seed: 1,
-    }
-    .generator(0.307)
-    .unwrap();
+    let g = excited2_spec(0b1001).generator(0.307).unwrap();
     let h = 1e-4;
     let mut t = 0.0;
     let mut peak = [0.0f64; 4];
