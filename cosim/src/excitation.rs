@@ -258,16 +258,15 @@ pub fn describe(case: &Case) -> serde_json::Value {
     };
     let spec = x.spec(case.seed).ok();
     let lines: Vec<f64> = spec.map(|s| s.lines_hz()).unwrap_or_default();
-    let names = x.axis_names().unwrap_or_default();
-    let first = names.first().copied().unwrap_or_default();
+    let excited = spec.map(|s| s.excited_axes()).unwrap_or_default();
+    let first = excited.first().map_or("", |&i| AXES[i]);
     // Per excited axis its own lines (a single axis has them all).
-    let axes: Vec<serde_json::Value> = names
+    let axes: Vec<serde_json::Value> = excited
         .iter()
-        .map(|a| {
-            let i = AXES.iter().position(|n| n == a).unwrap_or_default();
+        .map(|&i| {
             serde_json::json!({
-                "axis": a,
-                "input_signal": format!("controller.injected_{a}"),
+                "axis": AXES[i],
+                "input_signal": format!("controller.injected_{}", AXES[i]),
                 "lines_hz": spec.map(|s| s.lines_on_axis_hz(i)).unwrap_or_default(),
             })
         })

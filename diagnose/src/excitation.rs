@@ -176,7 +176,7 @@ pub fn measure(
         .map_err(|e| Error::data(&run.path, format!("FRF {output} / {input}: {e}")))?;
     let lines = test
         .as_ref()
-        .map(|t| t.lines_for_input_hz(input))
+        .map(|t| lines_of_input(t, input))
         .unwrap_or_default();
     let bins = match &test {
         Some(_) if !lines.is_empty() => lines
@@ -216,6 +216,16 @@ pub fn whole_samples(run: &Run, what: &str, seconds: f64, dt: f64) -> Result<usi
         ));
     }
     Ok(whole as usize)
+}
+
+/// The lines of the axis whose injected current is `input` (all the lines
+/// when `input` is none of the test's injected currents).
+fn lines_of_input(t: &TestSignal, input: &str) -> Vec<f64> {
+    let axis = injected_axis(input);
+    t.excited()
+        .into_iter()
+        .find(|x| axis.is_some() && injected_axis(&x.input_signal) == axis)
+        .map_or_else(|| t.lines_hz.clone(), |x| x.lines_hz)
 }
 
 /// The axis an injected-current signal name belongs to (`injected_<axis>`,

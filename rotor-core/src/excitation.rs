@@ -420,13 +420,14 @@ impl ExcitationSpec {
         let Some(rank) = axes.iter().position(|&a| a == axis) else {
             return Vec::new();
         };
-        self.lines_hz()
-            .into_iter()
-            .enumerate()
-            .filter(|(j, _)| j % axes.len() == rank)
-            .map(|(_, f)| f)
-            .collect()
+        dealt(&self.lines_hz(), rank, axes.len())
     }
+}
+
+/// The share of `all` the axis of `rank` among `n` excited axes plays: the
+/// lines are dealt in turn from the lowest, `rank`, `rank + n`, ...
+fn dealt<T: Copy>(all: &[T], rank: usize, n: usize) -> Vec<T> {
+    all.iter().skip(rank).step_by(n).copied().collect()
 }
 
 fn multisine(spec: &ExcitationSpec) -> Wave {
@@ -447,8 +448,8 @@ fn multisine(spec: &ExcitationSpec) -> Wave {
             .enumerate()
             .map(|(rank, &axis)| {
                 let mut lines = Lines {
-                    harmonics: harmonics.iter().skip(rank).step_by(n).copied().collect(),
-                    phases: phases.iter().skip(rank).step_by(n).copied().collect(),
+                    harmonics: dealt(&harmonics, rank, n),
+                    phases: dealt(&phases, rank, n),
                     line_amplitude_a: 1.0,
                 };
                 // Unit lines' peak on a fine grid over one period.

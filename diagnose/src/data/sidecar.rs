@@ -84,16 +84,6 @@ impl TestSignal {
             self.axes.clone()
         }
     }
-
-    /// The lines on the axis whose injected current is `input` (all the
-    /// lines when `input` is none of the test's injected currents).
-    pub fn lines_for_input_hz(&self, input: &str) -> Vec<f64> {
-        let bare = |s: &str| s.rsplit('.').next().unwrap_or(s).to_string();
-        self.excited()
-            .into_iter()
-            .find(|a| bare(&a.input_signal) == bare(input))
-            .map_or_else(|| self.lines_hz.clone(), |a| a.lines_hz)
-    }
 }
 
 /// The controller FMU's transfer function and gains as run.
