@@ -368,14 +368,21 @@ impl Bank {
         (j, self.g.iter().map(|g| g.dot(&dv)).collect())
     }
 
-    /// The weighted projections of a change `delta` not in the bank:
-    /// `(g^T d, delta^T Sigma^-1 delta)`.
-    fn project_onto(&self, delta: &[f64], d: &[f64]) -> (f64, f64) {
-        let g = self.weight.solve(&DVector::from_column_slice(delta));
-        (
-            g.dot(&DVector::from_column_slice(d)),
-            g.dot(&DVector::from_column_slice(delta)),
-        )
+    /// `L^-1 v` for `Sigma = L L^T`: a change whitened, so that `u^T Sigma^-1 v`
+    /// is the dot product of the two whitened vectors.
+    fn whiten(&self, v: &[f64]) -> DVector<f64> {
+        self.weight.whiten(&DVector::from_column_slice(v))
+    }
+
+    /// The weighted projections of a change `delta` not in the bank onto a
+    /// run's change `d`, given whitened (`wd` = [`Self::whiten`] of `d`):
+    /// `(delta^T Sigma^-1 d, delta^T Sigma^-1 delta)`. One triangular pass
+    /// over the factor per `delta`, not the two of a full solve: refinement
+    /// calls this a few hundred times per faulty run, and each pass reads the
+    /// whole factor (19 MB for the default features).
+    fn project_onto(&self, delta: &[f64], wd: &DVector<f64>) -> (f64, f64) {
+        let wdelta = self.whiten(delta);
+        (wdelta.dot(wd), wdelta.dot(&wdelta))
     }
 }
 
@@ -682,9 +689,10 @@ pub fn refine(bank: &Bank, base: &Baseline, fit: &mut ModelFit, run: &RunFeature
         .collect();
     let j0 = fit.misfit_healthy;
     let best = fit.hypotheses[0].clone();
+    let wd = bank.whiten(&d);
     // Misfit of a change, scale fitted.
     let misfit_of = |delta: &[f64], signed: bool| -> (f64, f64, f64) {
-        let (gd, b) = bank.project_onto(delta, &d);
+        let (gd, b) = bank.project_onto(delta, &wd);
         let (s, j) = scaled(j0, w * gd, w * b, signed);
         (s, j, w * b)
     };

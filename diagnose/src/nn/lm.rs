@@ -93,23 +93,6 @@ pub struct Fit {
     pub stop: Stop,
 }
 
-/// `J^T J`, the same entries as `jac.tr_mul(&jac)` (the same dot products),
-/// half the work: each is computed once and mirrored.
-fn gram(jac: &DMatrix<f64>) -> DMatrix<f64> {
-    let (n, p) = jac.shape();
-    let col = |j: usize| &jac.as_slice()[j * n..(j + 1) * n];
-    let mut out = DMatrix::<f64>::zeros(p, p);
-    for j in 0..p {
-        let cj = col(j);
-        for i in j..p {
-            let v = rotor_core::linalg::dot_in_nalgebra_order(col(i), cj);
-            out[(i, j)] = v;
-            out[(j, i)] = v;
-        }
-    }
-    out
-}
-
 /// Trains `net` in place; returns the errors of the kept weights.
 pub fn train(net: &mut Mlp, train: &Data, val: Option<&Data>, o: &LmOptions) -> Fit {
     train_observed(net, train, val, o, &mut |_| {})
@@ -158,7 +141,7 @@ pub fn train_observed(
                 jac[(i, k)] = *g;
             }
         }
-        let jtj = gram(&jac);
+        let jtj = rotor_core::linalg::gram_in_nalgebra_order(&jac);
         let g = jac.tr_mul(&r);
         if g.amax() / n as f64 <= o.min_grad {
             stop = Stop::MinGrad;
@@ -169,8 +152,10 @@ pub fn train_observed(
             for k in 0..p {
                 a[(k, k)] += mu;
             }
-            if let Some(ch) = a.cholesky() {
-                let d = ch.solve(&(-&g));
+            // nalgebra's `a.cholesky()` and its `solve`, bit for bit, on slices.
+            if let Some(l) = rotor_core::linalg::cholesky_in_nalgebra_order(&a) {
+                let mut d = DMatrix::from_column_slice(p, 1, (-&g).as_slice());
+                rotor_core::linalg::cholesky_solve_in_place(&l, &mut d);
                 let trial: Vec<f64> = w.iter().zip(d.iter()).map(|(a, b)| a + b).collect();
                 let e = train.mse(net, &trial);
                 evaluations += 1;
@@ -215,26 +200,5 @@ pub fn train_observed(
         val_mse: val.is_some().then_some(best.0),
         iterations,
         stop,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn gram_is_bit_identical_to_tr_mul() {
-        let mut x: u64 = 99;
-        let jac = DMatrix::from_fn(37, 23, |_, _| {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        });
-        let want = jac.tr_mul(&jac);
-        let got = gram(&jac);
-        for (a, b) in got.iter().zip(want.iter()) {
-            assert_eq!(a.to_bits(), b.to_bits());
-        }
     }
 }

@@ -89,6 +89,126 @@ pub fn cholesky_lower(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     Some(l)
 }
 
+/// The lower factor of `A = L L^T` with nalgebra's `cholesky()` sequence of
+/// operations, bit for bit (left-looking, `col_j -= l_jk col_k` per earlier
+/// column, then the pivot's square root and a division), on slices; `None`
+/// where nalgebra gives `None` (a pivot zero, negative or NaN). The upper
+/// triangle is zero.
+///
+/// Why: the networks' Levenberg-Marquardt step factors `J^T J + mu I` (a few
+/// hundred weights) once per trial step; nalgebra's generic strided column
+/// updates took a fifth of a network's training, and the trained networks
+/// must not move (their studies and shipped models are made with them).
+pub fn cholesky_in_nalgebra_order(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    assert!(
+        a.is_square(),
+        "cholesky_in_nalgebra_order: matrix must be square"
+    );
+    let mut l = a.clone();
+    let n = l.nrows();
+    let mut factors = Vec::with_capacity(n);
+    for j in 0..n {
+        // -l_jk of the columns before j (row j, gathered once).
+        factors.clear();
+        factors.extend((0..j).map(|k| -l[(j, k)]));
+        update_column(&mut l, j, &factors);
+        let d = l[(j, j)];
+        // nalgebra: a zero pivot, or one whose square root it cannot take.
+        if d == 0.0 || d.is_nan() || d < 0.0 {
+            return None;
+        }
+        let s = d.sqrt();
+        let col = &mut l.as_mut_slice()[j * n..(j + 1) * n];
+        col[j] = s;
+        for v in &mut col[j + 1..] {
+            *v /= s;
+        }
+    }
+    l.fill_upper_triangle(0.0, 1);
+    Some(l)
+}
+
+/// `l[j.., j] += sum_k factors[k] l[j.., k]`, the terms added one at a time
+/// in order of `k` to each entry (nalgebra's sequence of `axpy`s).
+fn update_column(l: &mut DMatrix<f64>, j: usize, factors: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX (checked just above).
+        return unsafe { update_column_avx(l, j, factors) };
+    }
+    update_column_portable(l, j, factors)
+}
+
+fn update_column_portable(l: &mut DMatrix<f64>, j: usize, factors: &[f64]) {
+    for (k, &f) in factors.iter().enumerate() {
+        let (dst, src) = columns_pair(l, j, k);
+        for (y, x) in dst[j..].iter_mut().zip(&src[j..]) {
+            *y += f * x;
+        }
+    }
+}
+
+/// [`update_column_portable`] with up to thirty-two rows of column `j` held
+/// in AVX registers while the columns before it stream past: each entry gets
+/// the same additions in the same order (no FMA), so the same bits, with a
+/// load and a store per row block instead of per column.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn update_column_avx(l: &mut DMatrix<f64>, j: usize, factors: &[f64]) {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd,
+        _mm256_storeu_pd,
+    };
+    let n = l.nrows();
+    assert!(factors.len() == j && j < n, "update_column_avx: shapes");
+    let (before, rest) = l.as_mut_slice().split_at_mut(j * n);
+    let dst = &mut rest[..n];
+    let mut i = j;
+    // Thirty-two rows in eight registers (eight independent addition chains
+    // keep both adders busy), then four at a time, then one.
+    while i + 32 <= n {
+        // SAFETY: rows i..i + 32 exist in column j and in every column k < j.
+        unsafe {
+            let y = dst.as_mut_ptr().add(i);
+            let mut acc = [_mm256_setzero_pd(); 8];
+            for (q, a) in acc.iter_mut().enumerate() {
+                *a = _mm256_loadu_pd(y.add(4 * q));
+            }
+            for (k, &f) in factors.iter().enumerate() {
+                let fv = _mm256_set1_pd(f);
+                let x = before.as_ptr().add(k * n + i);
+                for (q, a) in acc.iter_mut().enumerate() {
+                    *a = _mm256_add_pd(*a, _mm256_mul_pd(fv, _mm256_loadu_pd(x.add(4 * q))));
+                }
+            }
+            for (q, a) in acc.iter().enumerate() {
+                _mm256_storeu_pd(y.add(4 * q), *a);
+            }
+        }
+        i += 32;
+    }
+    while i + 4 <= n {
+        // SAFETY: rows i..i + 4 exist in column j and in every column k < j.
+        unsafe {
+            let y = dst.as_mut_ptr().add(i);
+            let mut a = _mm256_loadu_pd(y);
+            for (k, &f) in factors.iter().enumerate() {
+                let x = before.as_ptr().add(k * n + i);
+                a = _mm256_add_pd(a, _mm256_mul_pd(_mm256_set1_pd(f), _mm256_loadu_pd(x)));
+            }
+            _mm256_storeu_pd(y, a);
+        }
+        i += 4;
+    }
+    for r in i..n {
+        let mut y = dst[r];
+        for (k, &f) in factors.iter().enumerate() {
+            y += f * before[k * n + r];
+        }
+        dst[r] = y;
+    }
+}
+
 /// Solves `L X = B` in place for a lower factor `L` (as [`cholesky_lower`]
 /// gives it) and any number of right-hand sides.
 ///
@@ -240,6 +360,37 @@ mod tests {
             );
             let res = (&a * &full - &rhs).abs().max();
             assert!(res < 1e-8 * a.abs().max(), "n = {n}: residual {res:e}");
+        }
+    }
+
+    /// Bit for bit nalgebra's `cholesky()` (its lower triangle), for sizes
+    /// around the vector width, and `None` where nalgebra refuses.
+    #[test]
+    fn nalgebra_order_factor_is_nalgebras_bit_for_bit() {
+        let bits = |m: &DMatrix<f64>| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        for (n, seed) in [
+            (1, 31),
+            (2, 32),
+            (7, 33),
+            (8, 34),
+            (9, 35),
+            (33, 36),
+            (257, 37),
+        ] {
+            let a = spd(n, seed);
+            let got = cholesky_in_nalgebra_order(&a).expect("positive definite");
+            let want = a.clone().cholesky().expect("nalgebra").l();
+            assert_eq!(bits(&got), bits(&want), "n = {n}");
+        }
+        for bad in [-1.0, 0.0, f64::NAN] {
+            let mut a = spd(40, 38);
+            a[(20, 20)] = bad;
+            assert_eq!(
+                cholesky_in_nalgebra_order(&a).is_none(),
+                a.clone().cholesky().is_none(),
+                "pivot {bad}"
+            );
+            assert!(cholesky_in_nalgebra_order(&a).is_none(), "pivot {bad}");
         }
     }
 

@@ -349,6 +349,128 @@ pub fn dot_in_nalgebra_order(a: &[f64], b: &[f64]) -> f64 {
     res
 }
 
+/// `M^T M`, every entry bit for bit nalgebra's `m.tr_mul(&m)` (the same dot
+/// product of two columns, [`dot_in_nalgebra_order`]), each computed once and
+/// mirrored.
+///
+/// Why: the networks' Levenberg-Marquardt forms `J^T J` of a 400 x 180
+/// Jacobian at every iteration, thousands of times per training. Here four
+/// columns are held while a fifth streams past them (a quarter of the loads
+/// of one dot product at a time), and with AVX the same additions and
+/// multiplications (no FMA) run four wide instead of two, so the trained
+/// networks do not move.
+pub fn gram_in_nalgebra_order(m: &DMatrix<f64>) -> DMatrix<f64> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX (checked just above).
+        return unsafe { gram_avx(m) };
+    }
+    gram_portable(m)
+}
+
+/// [`gram_portable`] with its four-column dot products in AVX registers.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn gram_avx(m: &DMatrix<f64>) -> DMatrix<f64> {
+    gram_with(m, |a, b| {
+        // SAFETY: this function runs only where the CPU has AVX.
+        unsafe { dots4_avx(a, b) }
+    })
+}
+
+fn gram_portable(m: &DMatrix<f64>) -> DMatrix<f64> {
+    gram_with(m, dots4_in_nalgebra_order)
+}
+
+/// The Gram matrix in blocks of four columns, `dots4` giving the four dot
+/// products of a block with one column.
+#[inline(always)]
+fn gram_with(m: &DMatrix<f64>, dots4: impl Fn([&[f64]; 4], &[f64]) -> [f64; 4]) -> DMatrix<f64> {
+    let (n, p) = m.shape();
+    let col = |j: usize| &m.as_slice()[j * n..(j + 1) * n];
+    let mut out = DMatrix::<f64>::zeros(p, p);
+    let mut put = |i: usize, j: usize, v: f64| {
+        out[(i, j)] = v;
+        out[(j, i)] = v;
+    };
+    let mut j = 0;
+    while j < p {
+        let w = 4.min(p - j);
+        // The block's own triangle, one dot product at a time.
+        for jj in j..j + w {
+            for i in jj..j + w {
+                put(i, jj, dot_in_nalgebra_order(col(i), col(jj)));
+            }
+        }
+        if w == 4 {
+            for i in j + 4..p {
+                let v = dots4([col(j), col(j + 1), col(j + 2), col(j + 3)], col(i));
+                for (k, v) in v.into_iter().enumerate() {
+                    put(i, j + k, v);
+                }
+            }
+        }
+        j += w;
+    }
+    out
+}
+
+/// [`dot_in_nalgebra_order`] of each of four vectors with `b`, in one pass
+/// over `b`: each result bit for bit the single dot product (the same eight
+/// partial sums per vector; `x * y` and `y * x` are the same number).
+fn dots4_in_nalgebra_order(a: [&[f64]; 4], b: &[f64]) -> [f64; 4] {
+    a.map(|v| dot_in_nalgebra_order(v, b))
+}
+
+/// [`dots4_in_nalgebra_order`] with each vector's eight partial sums in two
+/// AVX registers (lanes 0-3 and 4-7): the same multiplications and
+/// additions, in the same order, so the same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn dots4_avx(a: [&[f64]; 4], b: &[f64]) -> [f64; 4] {
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd, _mm256_storeu_pd,
+    };
+    let len = b.len();
+    assert!(a.iter().all(|v| v.len() == len), "dots4_avx: lengths");
+    let mut lo: [__m256d; 4] = [_mm256_setzero_pd(); 4];
+    let mut hi: [__m256d; 4] = [_mm256_setzero_pd(); 4];
+    let tail = len / 8 * 8;
+    let mut o = 0;
+    while o < tail {
+        // SAFETY: o + 8 <= len for `b` and for every `a[m]` (lengths checked).
+        unsafe {
+            let bl = _mm256_loadu_pd(b.as_ptr().add(o));
+            let bh = _mm256_loadu_pd(b.as_ptr().add(o + 4));
+            for m in 0..4 {
+                let p = a[m].as_ptr().add(o);
+                lo[m] = _mm256_add_pd(lo[m], _mm256_mul_pd(_mm256_loadu_pd(p), bl));
+                hi[m] = _mm256_add_pd(hi[m], _mm256_mul_pd(_mm256_loadu_pd(p.add(4)), bh));
+            }
+        }
+        o += 8;
+    }
+    let mut out = [0.0; 4];
+    for m in 0..4 {
+        let mut acc = [0.0f64; 8];
+        // SAFETY: `acc` holds eight f64.
+        unsafe {
+            _mm256_storeu_pd(acc.as_mut_ptr(), lo[m]);
+            _mm256_storeu_pd(acc.as_mut_ptr().add(4), hi[m]);
+        }
+        let mut res = 0.0;
+        res += acc[0] + acc[4];
+        res += acc[1] + acc[5];
+        res += acc[2] + acc[6];
+        res += acc[3] + acc[7];
+        for k in tail..len {
+            res += a[m][k] * b[k];
+        }
+        out[m] = res;
+    }
+    out
+}
+
 #[inline]
 pub fn dot(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len().min(y.len());
@@ -434,6 +556,36 @@ impl<'a> AbsPowers<'a> {
 mod tests {
     use super::*;
     use crate::linalg::testsys::{random_orthogonal, Rng};
+
+    /// The Gram matrix is nalgebra's `tr_mul`, bit for bit, for lengths
+    /// around the eight partial sums and widths around the four-column blocks.
+    #[test]
+    fn gram_is_nalgebras_tr_mul_bit_for_bit() {
+        let mut x: u64 = 7;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for (n, p) in [
+            (0, 3),
+            (1, 1),
+            (7, 4),
+            (8, 5),
+            (9, 8),
+            (37, 23),
+            (100, 9),
+            (400, 18),
+        ] {
+            let m = DMatrix::from_fn(n, p, |_, _| 1e3 * next());
+            let got = gram_in_nalgebra_order(&m);
+            let want = m.tr_mul(&m);
+            let bits = |m: &DMatrix<f64>| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "{n} x {p}");
+            assert_eq!(bits(&gram_portable(&m)), bits(&want), "{n} x {p}, portable");
+        }
+    }
 
     #[test]
     fn solve_recovers_known_solution_for_every_block_shape() {

@@ -28,9 +28,10 @@ pub mod testsys;
 mod vanloan;
 
 pub use cholesky::{
-    cholesky_lower, cholesky_solve_in_place, solve_lower_in_place, solve_lower_transposed_in_place,
+    cholesky_in_nalgebra_order, cholesky_lower, cholesky_solve_in_place, solve_lower_in_place,
+    solve_lower_transposed_in_place,
 };
-pub use dense::{dot, dot_in_nalgebra_order};
+pub use dense::{dot, dot_in_nalgebra_order, gram_in_nalgebra_order};
 pub use expm::expm;
 pub use lagged::{lagged_covariance, lagged_covariances};
 pub use lyapunov::{
