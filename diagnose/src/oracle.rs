@@ -361,36 +361,50 @@ fn covariance(
         })
         .collect();
     let nt = layout.combos.len();
-    let mut cov = DMatrix::zeros(nt * l, nt * l);
     let nl = l as isize;
-    for t1 in 0..nt {
-        for t2 in t1..nt {
-            let mut block = DMatrix::<f64>::zeros(l, l);
-            for &(pa, pb, s1) in &parts[t1] {
-                for &(pc, pd, s2) in &parts[t2] {
-                    // c1[j + l - 1] at lag difference j D, c2[i] at lag sum i D.
-                    // sum over m = -mh..=mh of R_x(m) R_y(m + shift): a dot
-                    // product of two windows of the sequences (most of a
-                    // bank's build, hence the vectorised one)
-                    let win = |x: usize, y: usize, shift: isize| {
-                        &seq[x * ns + y][(mt - mh + shift) as usize..=(mt + mh + shift) as usize]
-                    };
-                    let c1: Vec<f64> = (-(nl - 1)..nl)
-                        .map(|j| rotor_core::linalg::dot(win(pa, pc, 0), win(pb, pd, j * dd)))
-                        .collect();
-                    let c2: Vec<f64> = (0..2 * nl - 1)
-                        .map(|i| rotor_core::linalg::dot(win(pa, pd, i * dd), win(pb, pc, 0)))
-                        .collect();
-                    let s = s1 * s2;
-                    for k1 in 0..l {
-                        for k2 in 0..l {
-                            let v = c1[k2 + l - 1 - k1] + c2[k1 + k2];
-                            block[(k1, k2)] += if s > 0.0 { v } else { -v };
+    // The blocks of row t1 of the block triangle, t2 = t1..nt.
+    let row = |&t1: &usize| -> Vec<DMatrix<f64>> {
+        (t1..nt)
+            .map(|t2| {
+                let mut block = DMatrix::<f64>::zeros(l, l);
+                for &(pa, pb, s1) in &parts[t1] {
+                    for &(pc, pd, s2) in &parts[t2] {
+                        // c1[j + l - 1] at lag difference j D, c2[i] at lag sum i D.
+                        // sum over m = -mh..=mh of R_x(m) R_y(m + shift): a dot
+                        // product of two windows of the sequences (most of a
+                        // bank's build, hence the vectorised one)
+                        let win = |x: usize, y: usize, shift: isize| {
+                            &seq[x * ns + y]
+                                [(mt - mh + shift) as usize..=(mt + mh + shift) as usize]
+                        };
+                        let c1: Vec<f64> = (-(nl - 1)..nl)
+                            .map(|j| rotor_core::linalg::dot(win(pa, pc, 0), win(pb, pd, j * dd)))
+                            .collect();
+                        let c2: Vec<f64> = (0..2 * nl - 1)
+                            .map(|i| rotor_core::linalg::dot(win(pa, pd, i * dd), win(pb, pc, 0)))
+                            .collect();
+                        let s = s1 * s2;
+                        for k1 in 0..l {
+                            for k2 in 0..l {
+                                let v = c1[k2 + l - 1 - k1] + c2[k1 + k2];
+                                block[(k1, k2)] += if s > 0.0 { v } else { -v };
+                            }
                         }
                     }
                 }
-            }
-            block /= (parts[t1].len() * parts[t2].len()) as f64;
+                block /= (parts[t1].len() * parts[t2].len()) as f64;
+                block
+            })
+            .collect()
+    };
+    // Rows of blocks on every core (each block the same arithmetic on any
+    // thread): with the covariance the oracle's prediction costs most of a
+    // second for the default features, three times in a report.
+    let rows: Vec<usize> = (0..nt).collect();
+    let blocks = crate::training::parallel(&rows, crate::runargs::threads(), row);
+    let mut cov = DMatrix::zeros(nt * l, nt * l);
+    for (t1, row) in blocks.into_iter().enumerate() {
+        for (t2, block) in (t1..nt).zip(row) {
             cov.view_mut((t1 * l, t2 * l), (l, l)).copy_from(&block);
             if t2 != t1 {
                 cov.view_mut((t2 * l, t1 * l), (l, l))

@@ -20,6 +20,14 @@ const NB: usize = 64;
 /// diagonal; `None` if `A` is not positive definite in floating point (a
 /// pivot not above zero, or not finite).
 pub fn cholesky_lower(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |t| t.get())
+        .min(4);
+    cholesky_lower_on(a, threads)
+}
+
+/// [`cholesky_lower`] with its large trailing updates on `threads` threads.
+fn cholesky_lower_on(a: &DMatrix<f64>, threads: usize) -> Option<DMatrix<f64>> {
     assert!(a.is_square(), "cholesky_lower: matrix must be square");
     let n = a.nrows();
     let mut l = a.clone();
@@ -59,34 +67,93 @@ pub fn cholesky_lower(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
             for (c, dst) in panel.chunks_exact_mut(m).enumerate() {
                 dst.copy_from_slice(&l.as_slice()[(k + c) * n + ke..(k + c + 1) * n]);
             }
-            let mut jb = ke;
-            while jb < n {
-                let w = NB.min(n - jb);
-                let off = jb - ke;
-                // rows jb..n of L21, and rows jb..jb+w of it transposed
-                let lhs = StridedView::from_slice_with_strides_generic(
-                    &panel[off..],
-                    Dyn(n - jb),
-                    Dyn(kb),
-                    Dyn(1),
-                    Dyn(m),
-                );
-                let rhs = StridedView::from_slice_with_strides_generic(
-                    &panel[off..],
-                    Dyn(kb),
-                    Dyn(w),
-                    Dyn(m),
-                    Dyn(1),
-                );
-                let mut c = l.view_mut((jb, jb), (n - jb, w));
-                gemm(&mut c, -1.0, &lhs, &rhs, 1.0);
-                jb += w;
-            }
+            trailing_update(&mut l.as_mut_slice()[ke * n..], n, ke, &panel, kb, threads);
         }
         k = ke;
     }
     l.fill_upper_triangle(0.0, 1);
     Some(l)
+}
+
+/// Block columns of the trailing matrix wider than this many rows are
+/// updated on several threads (below it a thread costs more than it saves).
+const PARALLEL_ROWS: usize = 512;
+
+/// `A22 -= L21 L21^T` on the lower triangle of the columns `ke..n` (their
+/// storage `cols`, column-major with `n` rows), `panel` holding rows `ke..n`
+/// of the panel's `kb` columns. Each block column of width [`NB`] is one
+/// product, the same on any thread, so the factor does not depend on the
+/// number of threads; large trailing matrices share their block columns
+/// among the cores (the 4400-feature covariance of the model-based
+/// diagnosis is factored three times per report).
+fn trailing_update(
+    cols: &mut [f64],
+    n: usize,
+    ke: usize,
+    panel: &[f64],
+    kb: usize,
+    threads: usize,
+) {
+    let m = n - ke;
+    let blocks: Vec<(usize, &mut [f64])> = {
+        let mut out = Vec::new();
+        let mut rest = cols;
+        let mut jb = ke;
+        while jb < n {
+            let w = NB.min(n - jb);
+            let (this, tail) = rest.split_at_mut(w * n);
+            out.push((jb, this));
+            rest = tail;
+            jb += w;
+        }
+        out
+    };
+    let update = |jb: usize, block: &mut [f64]| {
+        let w = block.len() / n;
+        let off = jb - ke;
+        // rows jb..n of L21, and rows jb..jb+w of it transposed
+        let lhs = StridedView::from_slice_with_strides_generic(
+            &panel[off..],
+            Dyn(n - jb),
+            Dyn(kb),
+            Dyn(1),
+            Dyn(m),
+        );
+        let rhs = StridedView::from_slice_with_strides_generic(
+            &panel[off..],
+            Dyn(kb),
+            Dyn(w),
+            Dyn(m),
+            Dyn(1),
+        );
+        let mut c = nalgebra::DMatrixViewMut::from_slice_with_strides_mut(
+            &mut block[jb..],
+            n - jb,
+            w,
+            1,
+            n,
+        );
+        gemm(&mut c, -1.0, &lhs, &rhs, 1.0);
+    };
+    if m < PARALLEL_ROWS || threads < 2 {
+        for (jb, block) in blocks {
+            update(jb, block);
+        }
+        return;
+    }
+    // Blocks dealt from the widest (first) down, to whichever thread is free.
+    let queue = std::sync::Mutex::new(blocks.into_iter());
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| loop {
+                let next = queue.lock().map(|mut q| q.next());
+                match next {
+                    Ok(Some((jb, block))) => update(jb, block),
+                    _ => break,
+                }
+            });
+        }
+    });
 }
 
 /// The lower factor of `A = L L^T` with nalgebra's `cholesky()` sequence of
@@ -392,6 +459,21 @@ mod tests {
             );
             assert!(cholesky_in_nalgebra_order(&a).is_none(), "pivot {bad}");
         }
+    }
+
+    /// The factor does not depend on the number of threads, bit for bit,
+    /// for a matrix large enough that its trailing updates are shared.
+    #[test]
+    fn factor_is_the_same_on_any_number_of_threads() {
+        let a = spd(PARALLEL_ROWS + 2 * NB + 37, 41);
+        let one = cholesky_lower_on(&a, 1).expect("positive definite");
+        let bits = |m: &DMatrix<f64>| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        for threads in [2, 3, 4] {
+            let many = cholesky_lower_on(&a, threads).expect("positive definite");
+            assert_eq!(bits(&many), bits(&one), "{threads} threads");
+        }
+        let rec = (&one * one.transpose() - &a).abs().max() / a.abs().max();
+        assert!(rec < 1e-13, "L L^T - A = {rec:e}");
     }
 
     #[test]
