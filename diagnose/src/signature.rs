@@ -375,11 +375,11 @@ impl Bank {
     }
 
     /// The weighted projections of a change `delta` not in the bank onto a
-    /// run's change `d`, given whitened (`wd` = [`Self::whiten`] of `d`):
+    /// run's change `d`, `wd` being [`Self::whiten`] of `d`:
     /// `(delta^T Sigma^-1 d, delta^T Sigma^-1 delta)`. One triangular pass
     /// over the factor per `delta`, not the two of a full solve: refinement
     /// calls this a few hundred times per faulty run, and each pass reads the
-    /// whole factor (19 MB for the default features).
+    /// whole lower factor (77 MB for the 4400 default features).
     fn project_onto(&self, delta: &[f64], wd: &DVector<f64>) -> (f64, f64) {
         let wdelta = self.whiten(delta);
         (wdelta.dot(wd), wdelta.dot(&wdelta))

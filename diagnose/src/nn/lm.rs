@@ -154,7 +154,7 @@ pub fn train_observed(
             }
             // nalgebra's `a.cholesky()` and its `solve`, bit for bit, on slices.
             if let Some(l) = rotor_core::linalg::cholesky_in_nalgebra_order(&a) {
-                let mut d = DMatrix::from_column_slice(p, 1, (-&g).as_slice());
+                let mut d = DMatrix::from_iterator(p, 1, g.iter().map(|v| -v));
                 rotor_core::linalg::cholesky_solve_in_place(&l, &mut d);
                 let trial: Vec<f64> = w.iter().zip(d.iter()).map(|(a, b)| a + b).collect();
                 let e = train.mse(net, &trial);

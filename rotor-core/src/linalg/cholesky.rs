@@ -2,8 +2,9 @@
 //!
 //! Why not nalgebra's `cholesky()`: it is left-looking with one `axpy` per
 //! pair of columns, memory-bound at a few GFLOP/s; the model-based
-//! diagnosis factors the 2200 x 2200 covariance of its correlation features
-//! on every call, and that alone took 2 s. Right-looking in 64-column
+//! diagnosis factors the 4400 x 4400 covariance of its correlation features
+//! (the default features of both planes) a few times per report, and
+//! nalgebra's factorisation of half that size alone took 2 s. Right-looking in 64-column
 //! panels, nearly all flops are the trailing update, which goes through the
 //! shared product kernel on the lower triangle only.
 
@@ -75,7 +76,7 @@ fn cholesky_lower_on(a: &DMatrix<f64>, threads: usize) -> Option<DMatrix<f64>> {
     Some(l)
 }
 
-/// Block columns of the trailing matrix wider than this many rows are
+/// A trailing matrix of at least this many rows has its block columns
 /// updated on several threads (below it a thread costs more than it saves).
 const PARALLEL_ROWS: usize = 512;
 
@@ -142,9 +143,10 @@ fn trailing_update(
         return;
     }
     // Blocks dealt from the widest (first) down, to whichever thread is free.
+    let workers = threads.min(blocks.len());
     let queue = std::sync::Mutex::new(blocks.into_iter());
     std::thread::scope(|s| {
-        for _ in 0..threads {
+        for _ in 0..workers {
             s.spawn(|| loop {
                 let next = queue.lock().map(|mut q| q.next());
                 match next {
@@ -157,7 +159,8 @@ fn trailing_update(
 }
 
 /// The lower factor of `A = L L^T` with nalgebra's `cholesky()` sequence of
-/// operations, bit for bit (left-looking, `col_j -= l_jk col_k` per earlier
+/// operations, bit for bit for finite data (a NaN's payload bits may differ, and
+/// a NaN ends in `None` in both) (left-looking, `col_j -= l_jk col_k` per earlier
 /// column, then the pivot's square root and a division), on slices; `None`
 /// where nalgebra gives `None` (a pivot zero, negative or NaN). The upper
 /// triangle is zero.
@@ -280,8 +283,8 @@ unsafe fn update_column_avx(l: &mut DMatrix<f64>, j: usize, factors: &[f64]) {
 /// gives it) and any number of right-hand sides.
 ///
 /// Why not nalgebra's `solve_lower_triangular_mut`: it walks `L` once per
-/// right-hand side through strided generic code; a 2200-feature covariance
-/// factor is 19 MB, so that is memory-bound many times over. Here `L` is
+/// right-hand side through strided generic code; the 4400-feature covariance's
+/// lower factor is 77 MB, so that is memory-bound many times over. Here `L` is
 /// read once for all columns. Each column gets exactly nalgebra's sequence
 /// of operations (divide by the pivot, then `b -= x_i L[i+1.., i]`), so the
 /// result is bit-identical to it (tested): diagnoses made before do not move.
@@ -431,33 +434,67 @@ mod tests {
     }
 
     /// Bit for bit nalgebra's `cholesky()` (its lower triangle), for sizes
-    /// around the vector width, and `None` where nalgebra refuses.
+    /// around the vector widths, on the AVX and the portable column update,
+    /// and `None` where nalgebra refuses.
     #[test]
     fn nalgebra_order_factor_is_nalgebras_bit_for_bit() {
         let bits = |m: &DMatrix<f64>| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
         for (n, seed) in [
             (1, 31),
             (2, 32),
+            (3, 39),
+            (4, 40),
+            (5, 42),
             (7, 33),
             (8, 34),
             (9, 35),
+            (31, 43),
             (33, 36),
+            (37, 44),
+            (70, 45),
             (257, 37),
         ] {
             let a = spd(n, seed);
             let got = cholesky_in_nalgebra_order(&a).expect("positive definite");
             let want = a.clone().cholesky().expect("nalgebra").l();
             assert_eq!(bits(&got), bits(&want), "n = {n}");
+            // The portable update, whatever this CPU has.
+            let mut l = a.clone();
+            for j in 0..n {
+                let factors: Vec<f64> = (0..j).map(|k| -l[(j, k)]).collect();
+                update_column_portable(&mut l, j, &factors);
+                let s = l[(j, j)].sqrt();
+                l[(j, j)] = s;
+                for i in j + 1..n {
+                    l[(i, j)] /= s;
+                }
+            }
+            l.fill_upper_triangle(0.0, 1);
+            assert_eq!(bits(&l), bits(&want), "n = {n}, portable");
         }
-        for bad in [-1.0, 0.0, f64::NAN] {
+        let refused = |a: &DMatrix<f64>| {
+            (
+                cholesky_in_nalgebra_order(a).is_none(),
+                a.clone().cholesky().is_none(),
+            )
+        };
+        // A pivot negative, zero, -0, NaN; an off-diagonal NaN; a 1 x 1 of each.
+        for bad in [-1.0, 0.0, -0.0, f64::NAN] {
             let mut a = spd(40, 38);
             a[(20, 20)] = bad;
-            assert_eq!(
-                cholesky_in_nalgebra_order(&a).is_none(),
-                a.clone().cholesky().is_none(),
-                "pivot {bad}"
-            );
-            assert!(cholesky_in_nalgebra_order(&a).is_none(), "pivot {bad}");
+            assert_eq!(refused(&a), (true, true), "pivot {bad}");
+            let one = DMatrix::from_element(1, 1, bad);
+            assert_eq!(refused(&one), (true, true), "1 x 1 {bad}");
+        }
+        let mut a = spd(40, 46);
+        a[(30, 10)] = f64::NAN;
+        assert_eq!(refused(&a), (true, true), "off-diagonal NaN");
+        // +inf and a subnormal pivot: nalgebra takes them; so does this.
+        for v in [f64::INFINITY, 1e-310] {
+            let one = DMatrix::from_element(1, 1, v);
+            let got = cholesky_in_nalgebra_order(&one).expect("taken");
+            let want = one.clone().cholesky().expect("nalgebra").l();
+            assert_eq!(bits(&got), bits(&want), "1 x 1 {v}");
         }
     }
 

@@ -322,9 +322,6 @@ pub(crate) fn norm1_est_product(mats: &[&DMatrix<f64>]) -> f64 {
     est.max(e2)
 }
 
-/// Dot product with eight independent accumulators: a plain `.sum()` is a
-/// serial chain of dependent adds that the compiler may not reorder, four
-/// times slower than this on the Schur and expm inner loops.
 /// nalgebra's `dot` of two vectors (eight partial sums combined as
 /// `res += a0 + a4; res += a1 + a5; ...`, then the tail), reproduced bit for
 /// bit on slices: nalgebra's generic version walks strided views one
@@ -349,7 +346,7 @@ pub fn dot_in_nalgebra_order(a: &[f64], b: &[f64]) -> f64 {
     res
 }
 
-/// `M^T M`, every entry bit for bit nalgebra's `m.tr_mul(&m)` (the same dot
+/// `M^T M`, every entry bit for bit nalgebra's `m.tr_mul(&m)` for finite data (the same dot
 /// product of two columns, [`dot_in_nalgebra_order`]), each computed once and
 /// mirrored.
 ///
@@ -471,6 +468,9 @@ unsafe fn dots4_avx(a: [&[f64]; 4], b: &[f64]) -> [f64; 4] {
     out
 }
 
+/// Dot product with eight independent accumulators: a plain `.sum()` is a
+/// serial chain of dependent adds that the compiler may not reorder, four
+/// times slower than this on the Schur and expm inner loops.
 #[inline]
 pub fn dot(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len().min(y.len());
