@@ -353,7 +353,10 @@ pub struct FrfFit {
     /// rate shared over the candidates (Bonferroni).
     pub threshold: f64,
     pub detected: bool,
+    /// The fault; a shaft zone's centre refined between the grid's candidates.
     pub suspect: Suspect,
+    /// A shaft zone: the grid candidate the refinement started from [m].
+    pub grid_centre_m: Option<f64>,
     /// xi of the zone, or the bearing's factor, refined on the model.
     pub severity: f64,
     /// The runner-up of another kind or segment and its `delta_j`.
@@ -515,16 +518,19 @@ pub fn fit(bank: &FrfBank, base: &FrfSet, test: &FrfSet) -> Result<FrfFit> {
         Suspect::Shaft { .. } => 1.0 / (1.0 + e.max(1e-6)),
         Suspect::Bearing { .. } => 1.0 + e,
     };
-    let mut excess = unit * scores[best].1;
-    let mut severity = to_severity(excess).clamp(0.05, 1.95);
-    if detected {
-        // A few rounds on the model; a severity the model cannot take (an
-        // unstable loop) ends them at the last one it could.
+    // The measured change's weighted projections on a candidate's.
+    let project = |suspect: &Suspect, severity: f64| -> Option<(f64, f64)> {
+        let s = bank.change(suspect, Some(severity)).ok()?;
+        Some(weighted(&dw, &white.apply(&s)))
+    };
+    // Severity of `suspect` from `severity`: a few rounds on the model; a
+    // severity the model cannot take (an unstable loop) ends them at the
+    // last one it could.
+    let severity_of = |suspect: &Suspect, mut severity: f64, mut excess: f64| -> f64 {
         for _ in 0..8 {
-            let Ok(s) = bank.change(&suspect, Some(severity)) else {
+            let Some((a, b)) = project(suspect, severity) else {
                 break;
             };
-            let (a, b) = weighted(&dw, &white.apply(&s));
             if b <= 0.0 || a <= 0.0 {
                 break;
             }
@@ -533,6 +539,43 @@ pub fn fit(bank: &FrfBank, base: &FrfSet, test: &FrfSet) -> Result<FrfFit> {
             if (a / b - 1.0).abs() < 1e-4 {
                 break;
             }
+        }
+        severity
+    };
+    let excess = unit * scores[best].1;
+    let mut severity = to_severity(excess).clamp(0.05, 1.95);
+    let mut suspect = suspect;
+    let mut grid_centre_m = None;
+    if detected {
+        severity = severity_of(&suspect, severity, excess);
+        if let Suspect::Shaft { segment, centre_m } = suspect {
+            // The zone's centre between the grid's candidates, at the
+            // estimated severity (a xi = 0.95 zone does not change the
+            // responses as a scaled-down xi = 0.7 one does), then the
+            // severity again there.
+            grid_centre_m = Some(centre_m);
+            let grid = shaft_grid(&bank.rotor, segment);
+            let step = grid[1] - grid[0];
+            let (lo_m, hi_m) = (grid[0], grid[grid.len() - 1]);
+            let mut x = centre_m;
+            for _ in 0..REFINE_PASSES {
+                let at = |x: f64| Suspect::Shaft {
+                    segment,
+                    centre_m: x,
+                };
+                // delta J of the zone at `x`, its scale fitted (0: no such fault there).
+                let score = |x: f64| match project(&at(x), severity) {
+                    Some((a, b)) if a > 0.0 && b > 0.0 => 2.0 * a * a / b,
+                    _ => 0.0,
+                };
+                x = golden_max(&score, (x - step).max(lo_m), (x + step).min(hi_m), x);
+                let excess = unit_of(severity);
+                severity = severity_of(&at(x), severity, excess);
+            }
+            suspect = Suspect::Shaft {
+                segment,
+                centre_m: x,
+            };
         }
     }
     Ok(FrfFit {
@@ -543,7 +586,50 @@ pub fn fit(bank: &FrfBank, base: &FrfSet, test: &FrfSet) -> Result<FrfFit> {
         threshold,
         detected,
         suspect,
+        grid_centre_m,
         severity,
         runner_up,
     })
+}
+
+/// Passes of position then severity in the refinement of a shaft zone.
+const REFINE_PASSES: usize = 2;
+
+/// `1/xi - 1` of a shaft zone's severity: what its change grows with.
+fn unit_of(xi: f64) -> f64 {
+    1.0 / xi - 1.0
+}
+
+/// The maximum of `f` on `[lo, hi]` by golden section (the bracket's ends
+/// tried too: a zone against a disc or a shaft end is a maximum there),
+/// never worse than `x0`.
+fn golden_max(f: &dyn Fn(f64) -> f64, lo: f64, hi: f64, x0: f64) -> f64 {
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (lo, hi);
+    let mut c = b - phi * (b - a);
+    let mut e = a + phi * (b - a);
+    let (mut fc, mut fe) = (f(c), f(e));
+    for _ in 0..12 {
+        if fc > fe {
+            b = e;
+            e = c;
+            fe = fc;
+            c = b - phi * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = e;
+            fc = fe;
+            e = a + phi * (b - a);
+            fe = f(e);
+        }
+    }
+    let mut best = if fc > fe { (c, fc) } else { (e, fe) };
+    for x in [lo, hi, x0] {
+        let v = f(x);
+        if v > best.1 {
+            best = (x, v);
+        }
+    }
+    best.0
 }

@@ -4,7 +4,7 @@
 //! the model: bench/frf_location_study.py.)
 
 use diagnose::frf_locate::{baseline, default_outputs, fit, FrfBank, FrfSet};
-use diagnose::signature::{faulty_rotor, Component, Suspect};
+use diagnose::signature::{faulty_rotor, shaft_grid, Component, Suspect};
 use nalgebra::{Complex, DMatrix};
 use rotor_core::fault::Axis;
 use rotor_core::spec::Segment;
@@ -65,6 +65,43 @@ fn bank_of(axes: &[usize]) -> FrfBank {
         1e-4,
     )
     .unwrap()
+}
+
+/// A zone between two of the grid's candidates is placed between them, at
+/// its own centre, not at the nearer candidate; its severity found there.
+#[test]
+fn a_zone_between_the_candidates_is_placed_at_its_centre() {
+    let bank = bank();
+    let grid = shaft_grid(&bank.rotor, Segment::S2);
+    let step = grid[1] - grid[0];
+    let true_centre = grid[4] + 0.4 * step;
+    let zone = Suspect::Shaft {
+        segment: Segment::S2,
+        centre_m: true_centre,
+    };
+    let zone_mesh = set(
+        "base",
+        &bank,
+        &faulty_rotor(&bank.rotor, &zone, Some(1.0), None),
+    );
+    let base = baseline(&[zone_mesh]).unwrap();
+    let test = set(
+        "s2",
+        &bank,
+        &faulty_rotor(&bank.rotor, &zone, Some(0.9), None),
+    );
+    let f = fit(&bank, &base, &test).unwrap();
+    assert!(f.detected, "{f:?}");
+    let Suspect::Shaft { segment, centre_m } = f.suspect else {
+        panic!("{f:?}");
+    };
+    assert_eq!(segment, Segment::S2);
+    assert_eq!(f.grid_centre_m, Some(grid[4]), "{f:?}");
+    assert!(
+        (centre_m - true_centre).abs() < 0.05 * step,
+        "centre {centre_m} m for {true_centre} m (grid step {step} m)"
+    );
+    assert!((f.severity - 0.9).abs() < 2e-3, "{}", f.severity);
 }
 
 #[test]
