@@ -355,8 +355,10 @@ pub struct FrfFit {
     pub detected: bool,
     /// The fault; a shaft zone's centre refined between the grid's candidates.
     pub suspect: Suspect,
-    /// A shaft zone: the grid candidate the refinement started from [m].
+    /// A shaft zone: the grid candidate its refinement started from [m].
     pub grid_centre_m: Option<f64>,
+    /// A shaft zone: `delta J` at the refined place and severity.
+    pub refined_delta_j: Option<f64>,
     /// xi of the zone, or the bearing's factor, refined on the model.
     pub severity: f64,
     /// The runner-up of another kind or segment and its `delta_j`.
@@ -546,36 +548,58 @@ pub fn fit(bank: &FrfBank, base: &FrfSet, test: &FrfSet) -> Result<FrfFit> {
     let mut severity = to_severity(excess).clamp(0.05, 1.95);
     let mut suspect = suspect;
     let mut grid_centre_m = None;
+    let mut refined_delta_j = None;
     if detected {
-        severity = severity_of(&suspect, severity, excess);
-        if let Suspect::Shaft { segment, centre_m } = suspect {
-            // The zone's centre between the grid's candidates, at the
-            // estimated severity (a xi = 0.95 zone does not change the
-            // responses as a scaled-down xi = 0.7 one does), then the
-            // severity again there.
-            grid_centre_m = Some(centre_m);
-            let grid = shaft_grid(&bank.rotor, segment);
-            let step = grid[1] - grid[0];
-            let (lo_m, hi_m) = (grid[0], grid[grid.len() - 1]);
-            let mut x = centre_m;
-            for _ in 0..REFINE_PASSES {
+        if let Suspect::Shaft { .. } = suspect {
+            // The zone's centre between the grid's candidates, at its own
+            // estimated severity: a xi = 0.95 zone does not change the
+            // responses as a scaled-down xi = 0.7 one (the bank's) does, so
+            // the grid's best can be a deeper zone elsewhere. Refined from
+            // each of the few best local maxima of the grid's delta J, the
+            // place that then explains most is kept.
+            let mut best_refined: Option<(f64, f64, f64, Suspect)> = None;
+            for start in refinement_starts(bank, &scores, best) {
+                let Suspect::Shaft { segment, centre_m } = bank.candidates[start].0 else {
+                    continue;
+                };
                 let at = |x: f64| Suspect::Shaft {
                     segment,
                     centre_m: x,
                 };
-                // delta J of the zone at `x`, its scale fitted (0: no such fault there).
-                let score = |x: f64| match project(&at(x), severity) {
+                let excess = unit * scores[start].1;
+                let mut xi =
+                    severity_of(&at(centre_m), to_severity(excess).clamp(0.05, 1.95), excess);
+                let grid = shaft_grid(&bank.rotor, segment);
+                let step = grid[1] - grid[0];
+                let (lo_m, hi_m) = (grid[0], grid[grid.len() - 1]);
+                // delta J of the zone at `x` with xi, its scale fitted (0: no such fault there).
+                let score = |x: f64, xi: f64| match project(&at(x), xi) {
                     Some((a, b)) if a > 0.0 && b > 0.0 => 2.0 * a * a / b,
                     _ => 0.0,
                 };
-                x = golden_max(&score, (x - step).max(lo_m), (x + step).min(hi_m), x);
-                let excess = unit_of(severity);
-                severity = severity_of(&at(x), severity, excess);
+                let mut x = centre_m;
+                for _ in 0..REFINE_PASSES {
+                    x = golden_max(
+                        &|x| score(x, xi),
+                        (x - step).max(lo_m),
+                        (x + step).min(hi_m),
+                        x,
+                    );
+                    xi = severity_of(&at(x), xi, unit_of(xi));
+                }
+                let dj = score(x, xi);
+                if best_refined.as_ref().is_none_or(|b| dj > b.0) {
+                    best_refined = Some((dj, xi, centre_m, at(x)));
+                }
             }
-            suspect = Suspect::Shaft {
-                segment,
-                centre_m: x,
-            };
+            if let Some((dj, xi, start_m, place)) = best_refined {
+                refined_delta_j = Some(dj);
+                severity = xi;
+                grid_centre_m = Some(start_m);
+                suspect = place;
+            }
+        } else {
+            severity = severity_of(&suspect, severity, excess);
         }
     }
     Ok(FrfFit {
@@ -587,13 +611,51 @@ pub fn fit(bank: &FrfBank, base: &FrfSet, test: &FrfSet) -> Result<FrfFit> {
         detected,
         suspect,
         grid_centre_m,
+        refined_delta_j,
         severity,
         runner_up,
     })
 }
 
+/// Shaft candidates the refinement starts from: the best, and the other
+/// local maxima of the grid's `delta J` within a segment (a candidate at
+/// least as good as its neighbours) above half the best's, at most
+/// [`REFINE_STARTS`] in all, best first.
+fn refinement_starts(bank: &FrfBank, scores: &[(f64, f64)], best: usize) -> Vec<usize> {
+    let shaft = |i: usize| match bank.candidates[i].0 {
+        Suspect::Shaft { segment, .. } => Some(segment),
+        Suspect::Bearing { .. } => None,
+    };
+    let mut starts: Vec<usize> = (0..bank.candidates.len())
+        .filter(|&i| {
+            let Some(seg) = shaft(i) else {
+                return false;
+            };
+            let neighbour_ok = |j: Option<usize>| {
+                j.filter(|&j| j < bank.candidates.len() && shaft(j) == Some(seg))
+                    .is_none_or(|j| scores[i].0 >= scores[j].0)
+            };
+            i == best
+                || (scores[i].0 > 0.5 * scores[best].0
+                    && neighbour_ok(i.checked_sub(1))
+                    && neighbour_ok(Some(i + 1)))
+        })
+        .collect();
+    starts.sort_by(|&a, &b| {
+        (b != best)
+            .cmp(&(a != best))
+            .reverse()
+            .then(scores[b].0.total_cmp(&scores[a].0))
+    });
+    starts.truncate(REFINE_STARTS);
+    starts
+}
+
 /// Passes of position then severity in the refinement of a shaft zone.
 const REFINE_PASSES: usize = 2;
+
+/// Grid maxima a shaft zone's refinement starts from.
+const REFINE_STARTS: usize = 3;
 
 /// `1/xi - 1` of a shaft zone's severity: what its change grows with.
 fn unit_of(xi: f64) -> f64 {

@@ -91,24 +91,25 @@ pub fn locate(args: &Args) -> Result<Vec<Located>> {
         rotor.operation.speed_rad_s = p.operation.speed_rad_s;
     }
     let bank = FrfBank::build(&rotor, &base, side.ordering, step)?;
-    tests
-        .iter()
-        .map(|r| {
-            let set = measure_set(r, &read, outputs)?;
-            let truth = r.sidecar.as_ref().map(|s| {
-                if s.faults.is_empty() {
-                    "healthy".to_string()
-                } else {
-                    s.faults
-                        .iter()
-                        .map(|f| f.describe())
-                        .collect::<Vec<_>>()
-                        .join("; ")
-                }
-            });
-            Ok((fit(&bank, &base, &set)?, truth, coil_headroom(r, &read)))
-        })
-        .collect()
+    // The tests on every core (a detected zone's refinement runs the model a
+    // few hundred times); the results in the order given.
+    crate::training::parallel(&tests, crate::runargs::threads(), |r| -> Result<Located> {
+        let set = measure_set(r, &read, outputs)?;
+        let truth = r.sidecar.as_ref().map(|s| {
+            if s.faults.is_empty() {
+                "healthy".to_string()
+            } else {
+                s.faults
+                    .iter()
+                    .map(|f| f.describe())
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            }
+        });
+        Ok((fit(&bank, &base, &set)?, truth, coil_headroom(r, &read)))
+    })
+    .into_iter()
+    .collect()
 }
 
 fn verdict(f: &FrfFit) -> String {
