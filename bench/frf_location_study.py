@@ -221,6 +221,9 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--no-run", action="store_true")
     ap.add_argument("--machines", type=int, default=10)
+    ap.add_argument("--first", type=int, default=1,
+                    help="number of the first machine (machines are drawn from their number: "
+                         "--first 11 gives ten machines no earlier run has seen)")
     ap.add_argument("--work", type=Path, default=ROOT / "target" / "frf-study")
     ap.add_argument("--passive", action="store_true",
                     help="also the passive path on the same machines at the same test duration (20 s)")
@@ -252,7 +255,7 @@ def main():
         old = json.loads(DATA.read_text()) if DATA.exists() else {}
         machines = old.get("machines", []) if a.passive else []
         kept = {m["machine"]: m for m in old.get("machines", [])}
-        for k in range(1, a.machines + 1):
+        for k in range(a.first, a.first + a.machines):
             if a.passive:
                 m = next(m for m in machines if m["machine"] == k)
                 m["passive"] = run_passive(k, a.work, a.train, a.sensor_noise)
