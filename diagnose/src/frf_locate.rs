@@ -641,10 +641,10 @@ fn refinement_starts(bank: &FrfBank, scores: &[(f64, f64)], best: usize) -> Vec<
                     && neighbour_ok(Some(i + 1)))
         })
         .collect();
+    // The best first (`false` sorts before `true`), then by delta J.
     starts.sort_by(|&a, &b| {
-        (b != best)
-            .cmp(&(a != best))
-            .reverse()
+        (a != best)
+            .cmp(&(b != best))
             .then(scores[b].0.total_cmp(&scores[a].0))
     });
     starts.truncate(REFINE_STARTS);

@@ -170,6 +170,15 @@ fn trailing_update(
 /// updates took a fifth of a network's training, and the trained networks
 /// must not move (their studies and shipped models are made with them).
 pub fn cholesky_in_nalgebra_order(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    cholesky_in_nalgebra_order_with(a, update_column)
+}
+
+/// [`cholesky_in_nalgebra_order`] with `update` doing each column's update
+/// (the AVX or the portable one).
+fn cholesky_in_nalgebra_order_with(
+    a: &DMatrix<f64>,
+    update: fn(&mut DMatrix<f64>, usize, &[f64]),
+) -> Option<DMatrix<f64>> {
     assert!(
         a.is_square(),
         "cholesky_in_nalgebra_order: matrix must be square"
@@ -181,7 +190,7 @@ pub fn cholesky_in_nalgebra_order(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
         // -l_jk of the columns before j (row j, gathered once).
         factors.clear();
         factors.extend((0..j).map(|k| -l[(j, k)]));
-        update_column(&mut l, j, &factors);
+        update(&mut l, j, &factors);
         let d = l[(j, j)];
         // nalgebra: a zero pivot, or one whose square root it cannot take.
         if d == 0.0 || d.is_nan() || d < 0.0 {
@@ -459,18 +468,9 @@ mod tests {
             let want = a.clone().cholesky().expect("nalgebra").l();
             assert_eq!(bits(&got), bits(&want), "n = {n}");
             // The portable update, whatever this CPU has.
-            let mut l = a.clone();
-            for j in 0..n {
-                let factors: Vec<f64> = (0..j).map(|k| -l[(j, k)]).collect();
-                update_column_portable(&mut l, j, &factors);
-                let s = l[(j, j)].sqrt();
-                l[(j, j)] = s;
-                for i in j + 1..n {
-                    l[(i, j)] /= s;
-                }
-            }
-            l.fill_upper_triangle(0.0, 1);
-            assert_eq!(bits(&l), bits(&want), "n = {n}, portable");
+            let portable = cholesky_in_nalgebra_order_with(&a, update_column_portable)
+                .expect("positive definite");
+            assert_eq!(bits(&portable), bits(&want), "n = {n}, portable");
         }
         let refused = |a: &DMatrix<f64>| {
             (

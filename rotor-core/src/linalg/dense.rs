@@ -335,14 +335,22 @@ pub fn dot_in_nalgebra_order(a: &[f64], b: &[f64]) -> f64 {
             acc[k] += ca[k] * cb[k];
         }
     }
+    let mut res = nalgebra_partial_sums(&acc);
+    for k in chunks * 8..a.len() {
+        res += a[k] * b[k];
+    }
+    res
+}
+
+/// nalgebra's combination of a dot product's eight partial sums
+/// (`res += a0 + a4; res += a1 + a5; ...`), before the tail is added.
+#[inline(always)]
+fn nalgebra_partial_sums(acc: &[f64; 8]) -> f64 {
     let mut res = 0.0;
     res += acc[0] + acc[4];
     res += acc[1] + acc[5];
     res += acc[2] + acc[6];
     res += acc[3] + acc[7];
-    for k in chunks * 8..a.len() {
-        res += a[k] * b[k];
-    }
     res
 }
 
@@ -455,11 +463,7 @@ unsafe fn dots4_avx(a: [&[f64]; 4], b: &[f64]) -> [f64; 4] {
             _mm256_storeu_pd(acc.as_mut_ptr(), lo[m]);
             _mm256_storeu_pd(acc.as_mut_ptr().add(4), hi[m]);
         }
-        let mut res = 0.0;
-        res += acc[0] + acc[4];
-        res += acc[1] + acc[5];
-        res += acc[2] + acc[6];
-        res += acc[3] + acc[7];
+        let mut res = nalgebra_partial_sums(&acc);
         for k in tail..len {
             res += a[m][k] * b[k];
         }
@@ -570,8 +574,11 @@ mod tests {
         };
         for (n, p) in [
             (0, 3),
+            (0, 5),
             (1, 1),
+            (3, 6),
             (7, 4),
+            (7, 9),
             (8, 5),
             (9, 8),
             (37, 23),
