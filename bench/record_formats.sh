@@ -16,8 +16,8 @@ rounds=${ROUNDS:-5}
 cosim=$target/release/cosim
 mkdir -p "$work"
 if [ ! -f "$work/cdr/paper-s3-near-right.mcap" ]; then
-  "$cosim" run scenarios/paper.toml --out "$work/cdr" --duration "$duration" --format both --mcap-encoding cdr >/dev/null 2>&1
-  "$cosim" run scenarios/paper.toml --out "$work/json" --duration "$duration" --format mcap --mcap-encoding json >/dev/null 2>&1
+  "$cosim" run scenarios/paper.toml --out "$work/cdr" --duration "$duration" --format both --mcap-encoding cdr >"$work/cosim.log" 2>&1 || { tail "$work/cosim.log"; exit 1; }
+  "$cosim" run scenarios/paper.toml --out "$work/json" --duration "$duration" --format mcap --mcap-encoding json >"$work/cosim.log" 2>&1 || { tail "$work/cosim.log"; exit 1; }
 fi
 cargo run --release -q -p diagnose --example bench_read -- --rounds "$rounds" \
   "csv:$work/cdr:csv" "json-mcap:$work/json:mcap" "cdr-mcap:$work/cdr:mcap"

@@ -72,6 +72,9 @@ pub struct Entry {
     pub decimation: Option<u64>,
     pub mcap_compression: Option<Compression>,
     pub mcap_encoding: Option<McapEncoding>,
+    /// Write MCAP's chunk and message indexes (unset: only for records
+    /// too large for a reader to load whole, see [`crate::output::mcap`]).
+    pub mcap_index: Option<bool>,
     /// Stop when an exchanged or recorded value exceeds this magnitude.
     pub abort_above: Option<f64>,
     /// Explicit couplings `"plant.a -> controller.b"`; default: by equal names.
@@ -111,6 +114,10 @@ pub struct Case {
     pub decimation: u64,
     pub mcap_compression: Compression,
     pub mcap_encoding: McapEncoding,
+    /// `None`: decided by the record's size. Absent from the sidecar when
+    /// unset, so cases without one keep their fingerprints.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mcap_index: Option<bool>,
     pub abort_above: f64,
     pub connections: Option<Vec<String>>,
     /// Absent from the sidecar when there is none, so cases without one keep
@@ -252,6 +259,7 @@ fn merge(d: &Entry, e: &Entry, base: &Path) -> Result<Case> {
             .mcap_encoding
             .or(d.mcap_encoding)
             .unwrap_or(McapEncoding::Cdr),
+        mcap_index: e.mcap_index.or(d.mcap_index),
         abort_above: e.abort_above.or(d.abort_above).unwrap_or(1e3),
         connections: e.connections.clone().or(d.connections.clone()),
         excitation: e.excitation.clone().or(d.excitation.clone()),

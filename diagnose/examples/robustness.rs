@@ -365,6 +365,9 @@ fn main() {
                         "alternative_segment": v.alternative.as_ref().map(|l| l.segment.index() + 1),
                         "alternative_position_m": v.alternative.as_ref().and_then(|l| l.position_m),
                         "p": v.model_fit.as_ref().map(|m| m.p_value),
+                        "model_alarm": v.model_alarm,
+                        // Each network's MSD as P(healthy MSD > msd): which test alarmed.
+                        "network_p": v.networks.iter().map(|n| n.p_value).collect::<Vec<_>>(),
                     })
                 };
                 json!({

@@ -13,6 +13,7 @@ from fmpy import read_model_description
 from fmpy.util import read_csv as fmpy_read_csv
 
 import _cosim
+from diagnose_bin import diagnose
 
 RECORD = ["d*_y", "d*_z", "d2_vy", "bearing_*", "current_*", "controller.x_y1_*", "plant.current_y1"]
 
@@ -127,3 +128,57 @@ def test_sidecar_places_a_fault_given_by_its_start_and_an_amb_fault(tmp_path):
     assert shaft["start_m"] == 0.2 and shaft["length_m"] == 0.03 and shaft["xi_b"] == 0.8
     assert bearing == {"kind": "bearing", "axis": "z1", "force_factor": 1.0, "sensor_gain": 1.05, "sensor_offset_m": 0.0}
     assert side["fault"] == shaft and side["fault_error"] is None
+
+
+def _layout(path):
+    """(chunk indexes, statistics) of an MCAP file's summary."""
+    from mcap.reader import make_reader
+    with open(path, "rb") as f:
+        s = make_reader(f).get_summary()
+    return s.chunk_indexes, s.statistics
+
+
+@pytest.mark.parametrize("encoding", ["cdr", "json"])
+def test_mcap_indexes_are_all_or_nothing(tmp_path, encoding):
+    """By default a record that a reader can load whole has no chunk and no
+    message indexes (16 bytes per message saved); `mcap_index = true` writes
+    both. Either is a layout Foxglove's TypeScript reader accepts: it reads a
+    file without chunk indexes from the start, and refuses a chunk index of a
+    chunk with messages but without message indexes. The two files hold the
+    same messages, and diagnose reads the same correlations from both."""
+    files = {}
+    for index in (None, True):
+        name = f"i{index}"
+        extra = {} if index is None else {"mcap_index": index}
+        f = _cosim.scenario(tmp_path / f"{name}.toml", name=name, duration_s=0.05, seed=3, format="mcap",
+                            record=RECORD, mcap_encoding=encoding, **extra)
+        _cosim.run("run", f, "--out", tmp_path / "out")
+        files[index] = tmp_path / "out" / f"{name}.mcap"
+        scenario = json.loads((tmp_path / "out" / f"{name}.json").read_text())["scenario"]
+        # Unset stays out of the sidecar (older cases keep their fingerprints).
+        assert scenario.get("mcap_index") == index and ("mcap_index" in scenario) == (index is not None)
+    rows = 501
+    per_row = 1 if encoding == "cdr" else 2  # messages: one per time, or one per FMU
+    chunks, stats = _layout(files[None])
+    assert chunks == [] and stats.message_count == per_row * rows
+    chunks, stats = _layout(files[True])
+    assert stats.message_count == per_row * rows and len(chunks) >= 1
+    with_messages = [c for c in chunks if c.message_end_time > 0]
+    assert with_messages, "the indexed file's chunks hold the messages"
+    for c in chunks:
+        # Foxglove: a chunk index without message indexes must have zero times (no messages).
+        assert c.message_index_length > 0 or (c.message_start_time == 0 and c.message_end_time == 0)
+    assert all(c.message_index_offsets for c in with_messages)
+    # Each message's index entry is 16 bytes (time, offset) outside the chunks.
+    saved = files[True].stat().st_size - files[None].stat().st_size
+    assert saved >= 16 * per_row * rows
+    a, b = _cosim.read_mcap(files[None]), _cosim.read_mcap(files[True])
+    for topic in a[0]:
+        assert np.array_equal(a[0][topic][0], b[0][topic][0])
+        for field, values in a[0][topic][2].items():
+            assert np.array_equal(values, b[0][topic][2][field]), (topic, field)
+    corr = [json.loads(diagnose("correlate", str(p), "--signals", "d1_y,d2_y", "--lags", "20", "--json").stdout)
+            for p in (files[None], files[True])]
+    for c in corr:
+        c.pop("run")  # the file's path
+    assert corr[0] == corr[1] and corr[0]["n"] == rows

@@ -15,6 +15,20 @@
 //! `"json"` writes the text records as before: one channel per FMU
 //! (`/plant`, `/controller`), one flat JSON object per message with a JSON
 //! Schema.
+//!
+//! Indexes. MCAP's message index costs 16 bytes per message, outside the
+//! compressed chunks: 0.57 bytes per value of a 28-signal record, while zstd
+//! gets the f64 themselves only to about 7.7 bytes (their low mantissa bytes
+//! are noise). The index buys random access, which a reader needs only when
+//! the file is too large to load whole. So by default a record is written
+//! without chunk and message indexes (the summary keeps schemas, channels,
+//! statistics and the metadata index) unless its values would take more
+//! than [`INDEX_ABOVE_BYTES`]; `mcap_index = true | false` decides it
+//! explicitly. Both kinds of index go together: Foxglove's reader (the
+//! `@mcap/core` TypeScript library) reads a file that has chunk indexes
+//! through them and refuses a chunk index without message indexes, while a
+//! file without chunk indexes it reads from the start, into memory
+//! ("unindexed", meant for files well under a gigabyte).
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -42,6 +56,16 @@ pub struct Mcap {
     encoding: McapEncoding,
     buf: String,
     bytes: Vec<u8>,
+}
+
+/// A record whose f64 values take more than this many bytes is written
+/// with indexes when the scenario does not say (`mcap_index`): Foxglove
+/// reads an unindexed file whole into memory.
+pub const INDEX_ABOVE_BYTES: f64 = 256e6;
+
+/// Whether a record of `rows` rows of `values` f64 each gets indexes by default.
+pub fn indexed_by_default(rows: f64, values: usize) -> bool {
+    rows * values as f64 * 8.0 > INDEX_ABOVE_BYTES
 }
 
 /// Little-endian CDR (ROS 2): the encapsulation header of every message.
@@ -126,13 +150,16 @@ fn csv_columns(cols: &[&Column]) -> BTreeMap<String, String> {
 }
 
 impl Mcap {
-    /// `models` are the model names of plant and controller (schema names).
+    /// `models` are the model names of plant and controller (schema names);
+    /// `indexed`: write chunk and message indexes (see the module's doc).
+    #[allow(clippy::too_many_arguments)]
     pub fn create(
         path: &Path,
         columns: &[Column],
         models: [&str; 2],
         compression: Compression,
         encoding: McapEncoding,
+        indexed: bool,
         metadata: BTreeMap<String, String>,
     ) -> Result<Mcap> {
         let io = |e: mcap::McapError| output_io(path, e);
@@ -144,6 +171,8 @@ impl Mcap {
                 Compression::Zstd => Some(mcap::Compression::Zstd),
                 Compression::None => None,
             })
+            .emit_chunk_indexes(indexed)
+            .emit_message_indexes(indexed)
             // Cases already run in parallel: compress in the writing thread.
             .compression_threads(0);
         let mut w = opts

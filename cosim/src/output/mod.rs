@@ -43,6 +43,10 @@ impl Recorder {
                     models,
                     case.mcap_compression,
                     case.mcap_encoding,
+                    case.mcap_index.unwrap_or_else(|| {
+                        let rows = case.duration_s / case.step_s / case.decimation as f64 + 1.0;
+                        mcap::indexed_by_default(rows, columns.len() + 1)
+                    }),
                     metadata,
                 )
             })
