@@ -269,14 +269,9 @@ fn locate(d: &[f64], pair: usize, near_share: f64) -> Location {
     }
 }
 
-/// The MSD of every network on one run's features.
+/// The MSD of every network on one run's features ([`Model::msds`]).
 pub fn msds(model: &Model, run: &RunFeatures) -> Vec<f64> {
-    model
-        .networks
-        .iter()
-        .zip(&run.nets)
-        .map(|(net, s)| net.msd(s))
-        .collect()
+    model.msds(run)
 }
 
 /// The verdict on one run's features. `false_alarm` overrides the model's;

@@ -24,7 +24,14 @@ pub struct Model {
     pub features: FeatureSpec,
     /// Sampling interval of the training records [s]; runs must match it.
     pub dt_s: f64,
+    /// The networks trained on all healthy runs (the paper's one per node).
     pub networks: Vec<Network>,
+    /// The cross-validation's networks, `[fold][network]`: each healthy run's
+    /// reference MSD came from the fold that did not see it, and a new run's
+    /// MSD is the geometric mean over the folds ([`Model::msds`]). Empty in
+    /// models written before them: then the final networks' MSDs.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub folds: Vec<Vec<Network>>,
     pub healthy: HealthyStats,
     pub training: TrainingInfo,
     /// Healthy baseline of the model-based location (`signature`); absent in
@@ -200,6 +207,20 @@ impl Model {
                 return Err(format!("network {}: inconsistent sizes", n.name));
             }
         }
+        for (f, fold) in self.folds.iter().enumerate() {
+            if fold.len() != self.networks.len()
+                || fold.iter().zip(&self.networks).any(|(a, b)| {
+                    a.name != b.name
+                        || a.input_norm.len() != b.input_norm.len()
+                        || a.mlp.sizes != b.mlp.sizes
+                        || a.mlp.weights.len() != b.mlp.weights.len()
+                })
+            {
+                return Err(format!(
+                    "cross-validation fold {f}: its networks differ from the final ones in number or size"
+                ));
+            }
+        }
         if self.healthy.per_network.iter().any(|s| s.n < 2) {
             return Err("healthy statistics need at least 2 runs".into());
         }
@@ -207,6 +228,27 @@ impl Model {
             return Err(format!("dt_s = {} must be > 0", self.dt_s));
         }
         Ok(())
+    }
+
+    /// Every network's MSD on one run: the geometric mean over the
+    /// cross-validation folds' networks (the same networks the healthy
+    /// reference MSDs came from), or the final network's in a model without
+    /// folds.
+    pub fn msds(&self, run: &crate::features::RunFeatures) -> Vec<f64> {
+        (0..self.networks.len())
+            .map(|j| {
+                let s = &run.nets[j];
+                if self.folds.is_empty() {
+                    return self.networks[j].msd(s);
+                }
+                let logs: f64 = self
+                    .folds
+                    .iter()
+                    .map(|fold| fold[j].msd(s).max(1e-300).ln())
+                    .sum();
+                (logs / self.folds.len() as f64).exp()
+            })
+            .collect()
     }
 
     pub fn save(&self, path: &Path) -> Result<()> {

@@ -9,9 +9,18 @@
 //! Levenberg-Marquardt with early stopping, keep the best validation error.
 //!
 //! Threshold: every healthy run gets MSDs from networks trained without it
-//! (leave-one-out up to `max_folds` runs, else `max_folds`-fold). The final
-//! networks are trained on all runs; as they saw more data than the fold
-//! networks, the stated false-alarm rate is conservative.
+//! (leave-one-out up to `max_folds` runs, else `max_folds`-fold). A new
+//! run's MSD is the geometric mean of its MSDs under these same fold
+//! networks ([`Model::msds`]), so that it and the healthy reference come from
+//! the same networks. The final networks, trained on all runs, are kept as
+//! the paper's single network per node but do not set the verdict: one of
+//! them may generalise worse than its folds (a restart landing elsewhere),
+//! and then every later run of that machine is scored against a reference
+//! it does not belong to. On the robustness study (20 machines, 6 healthy
+//! test runs each) this moved the healthy runs alarmed from 10, 7 and 3 of
+//! 120 to 10, 5 and 2 at 0, 5 and 20 % sensor noise; the rest are machines
+//! whose six training runs happened to leave one network's reference too
+//! tight (all of a machine's test runs high on the same network).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -324,12 +333,15 @@ fn train_networks(
     let per_network: Vec<MsdStats> = (0..nn)
         .map(|j| MsdStats::from_msds(&cv.iter().map(|m| m[j]).collect::<Vec<_>>()))
         .collect();
-    let finals: Vec<Network> = jobs
-        .iter()
-        .zip(nets)
-        .filter(|((f, _), _)| *f == k)
-        .map(|(_, n)| n)
-        .collect();
+    let mut folds: Vec<Vec<Network>> = vec![Vec::with_capacity(nn); k];
+    let mut finals: Vec<Network> = Vec::with_capacity(nn);
+    for (&(f, _), net) in jobs.iter().zip(nets) {
+        if f < k {
+            folds[f].push(net);
+        } else {
+            finals.push(net);
+        }
+    }
     Ok(Model {
         format: crate::model::FORMAT.into(),
         version: crate::model::VERSION,
@@ -337,6 +349,7 @@ fn train_networks(
         features: spec.clone(),
         dt_s: dt,
         networks: finals,
+        folds,
         healthy: HealthyStats {
             method: if k == r {
                 "leave-one-out".into()

@@ -423,3 +423,65 @@ fn a_run_at_another_speed_than_the_model_is_refused_naming_both() {
         r.stderr
     );
 }
+
+/// A run's MSD, for detection, comes from the same networks as the healthy
+/// reference: each training run's stored reference MSD is its fold
+/// network's (the one not trained on it), and a new run's MSD is the
+/// geometric mean over the folds. A model file without folds (written before
+/// them) still loads and scores with its final networks.
+#[test]
+fn a_run_is_scored_by_the_networks_the_reference_came_from() {
+    use diagnose::data::{ReadOptions, Run};
+    use diagnose::features::extract;
+    use diagnose::model::Model;
+    let dir = campaign();
+    let m = Model::load(Path::new(model())).unwrap();
+    let nn = m.networks.len();
+    assert_eq!(m.healthy.method, "leave-one-out");
+    assert_eq!(
+        m.folds.len(),
+        m.healthy.runs.len(),
+        "one fold per training run"
+    );
+    let features = |name: &str| {
+        let run = Run::from_file(&dir.join(format!("{name}.csv"))).unwrap();
+        extract(&run, &ReadOptions::default(), &m.features).unwrap()
+    };
+    for (i, cv) in m.healthy.runs.iter().enumerate() {
+        // Leave-one-out without shuffling: fold i left out run i.
+        let f = features(&cv.name);
+        for j in 0..nn {
+            let own = m.folds[i][j].msd(&f.nets[j]);
+            assert_eq!(own.to_bits(), cv.msd[j].to_bits(), "{} {}", cv.name, j);
+            assert!(m.folds[i][j].train_runs.iter().all(|r| r != &cv.name));
+            assert!(m.folds[i][j].validation_runs.iter().all(|r| r != &cv.name));
+        }
+    }
+    let test = features("healthy-test");
+    let got = m.msds(&test);
+    for (j, &g) in got.iter().enumerate() {
+        let logs: Vec<f64> = m
+            .folds
+            .iter()
+            .map(|fold| fold[j].msd(&test.nets[j]).ln())
+            .collect();
+        let want = (logs.iter().sum::<f64>() / logs.len() as f64).exp();
+        assert!(
+            (g - want).abs() <= 1e-12 * want,
+            "network {j}: {g} vs {want}"
+        );
+        // Not the final network's (the case the fold networks exist for).
+        assert_ne!(g, m.networks[j].msd(&test.nets[j]));
+    }
+    // An older model file (no folds): the final networks.
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(model()).unwrap()).unwrap();
+    v.as_object_mut().unwrap().remove("folds");
+    let old = dir.join("model-without-folds.json");
+    std::fs::write(&old, serde_json::to_string(&v).unwrap()).unwrap();
+    let m_old = Model::load(&old).unwrap();
+    assert!(m_old.folds.is_empty());
+    for (j, g) in m_old.msds(&test).into_iter().enumerate() {
+        assert_eq!(g.to_bits(), m.networks[j].msd(&test.nets[j]).to_bits());
+    }
+}
