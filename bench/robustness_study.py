@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Diagnosis of rotors that are not their model file, printed as the README's table.
 
-    python3 bench/robustness_study.py                 # 20 rotors x 13 runs x 60 s (about an hour on 2 cores)
+    python3 bench/robustness_study.py                 # 20 rotors x 22 runs x 60 s (about 30 min on 2 cores)
+    python3 bench/robustness_study.py --model-elements 5 --out bench/data/robustness_study_elements5.json
     python3 bench/robustness_study.py --no-run        # re-print bench/data/robustness_study.json
     python3 bench/robustness_study.py --rotors 5 --duration 60
     python3 bench/robustness_study.py --resume        # go on after the rotors the JSON has
@@ -70,8 +71,10 @@ def main():
     ap.add_argument("--rotors", type=int, default=20)
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--train", type=int, default=6)
-    ap.add_argument("--healthy", type=int, default=2)
-    ap.add_argument("--faults", type=int, default=5)
+    ap.add_argument("--healthy", type=int, default=6)
+    ap.add_argument("--faults", type=int, default=10)
+    ap.add_argument("--model-elements", type=int, default=0,
+                    help="mesh the model's rotor file with N elements per segment (0: the file's; the oracle takes >= 3)")
     ap.add_argument("--out", type=Path, default=DATA)
     ap.add_argument("--resume", action="store_true",
                     help="keep the rotors --out already has (same settings) and run the rest")
@@ -79,7 +82,8 @@ def main():
     if not a.no_run:
         cmd = ["cargo", "run", "--release", "-q", "-p", "diagnose", "--example", "robustness", "--",
                "--rotors", str(a.rotors), "--duration", str(a.duration), "--train", str(a.train),
-               "--healthy", str(a.healthy), "--faults", str(a.faults), "--out", str(a.out)]
+               "--healthy", str(a.healthy), "--faults", str(a.faults), "--out", str(a.out),
+               "--model-elements", str(a.model_elements)]
         if a.resume:
             cmd.append("--resume")
         a.out.parent.mkdir(parents=True, exist_ok=True)
@@ -88,6 +92,8 @@ def main():
     planned = d.get("rotors_planned", d["rotors"])
     if planned != d["rotors"]:
         print(f"(cut short: {d['rotors']} of {planned} rotors)")
+    if d.get("model_elements"):
+        print(f"(the model's rotor file meshed with {d['model_elements']} elements per segment)")
     print(f"{d['rotors']} random rotors (+-{100 * d['spread']:.0f} %), {d['train_runs']} training, "
           f"{d['healthy_runs']} healthy test and {d['fault_runs']} fault runs each, {d['duration_s']:.0f} s per run; "
           f"wall {d['wall_s'] / 60:.0f} min\n")

@@ -126,6 +126,7 @@ fn main() {
     let n_faults = arg("--faults", 6.0) as usize;
     let spread = arg("--spread", 0.05);
     let seed0 = arg("--seed", 1.0) as u64;
+    let model_elements = arg("--model-elements", 0.0) as usize;
     let out_path: Option<String> = std::env::args().skip_while(|a| a != "--out").nth(1);
     let levels: Vec<f64> = std::env::args()
         .skip_while(|a| a != "--noise")
@@ -193,7 +194,11 @@ fn main() {
                 && prev["fault_runs"] == json!(n_faults)
                 && prev["spread"] == json!(spread)
                 && prev["noise_levels"] == json!(levels)
-                && prev.get("seed").is_none_or(|s| *s == json!(seed0));
+                && prev.get("seed").is_none_or(|s| *s == json!(seed0))
+                && prev
+                    .get("model_elements")
+                    .map_or(0, |m| m.as_u64().unwrap_or(0))
+                    == model_elements as u64;
             assert!(same, "--resume: {p} is a study with other settings");
             first = prev["rotors"].as_u64().expect("rotors") as usize;
             wall_before = prev["wall_s"].as_f64().unwrap_or(0.0);
@@ -258,6 +263,11 @@ fn main() {
             // The operating point from the runs, the rest from the file.
             let mut file = base.clone();
             file.operation.speed_rad_s = plant.operation.speed_rad_s;
+            // `--model-elements N`: the model's rotor file meshed finer (the
+            // oracle takes at least its 3 per segment); the plants keep theirs.
+            if model_elements > 0 {
+                file.shaft.elements_per_segment = [model_elements; 3];
+            }
             let nominal = Measurement::clean(&fspec, dt).sampled(Some(H), Ordering::GaussSeidel);
             let t_cal = Instant::now();
             let cal = calibrate(
@@ -395,7 +405,8 @@ fn main() {
             "rotors": r + 1, "rotors_planned": rotors, "duration_s": duration, "train_runs": n_train,
             "healthy_runs": n_healthy, "fault_runs": n_faults, "spread": spread,
             "noise_levels": levels, "signal_std": std, "signals": plan.signals,
-            "seed": seed0, "wall_s": wall_before + t0.elapsed().as_secs_f64(),
+            "seed": seed0, "model_elements": model_elements,
+            "wall_s": wall_before + t0.elapsed().as_secs_f64(),
             "calibrations": calibrations,
             "runs": rows,
         });
