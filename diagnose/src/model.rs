@@ -235,11 +235,13 @@ impl Model {
     /// reference MSDs came from), or the final network's in a model without
     /// folds.
     pub fn msds(&self, run: &crate::features::RunFeatures) -> Vec<f64> {
-        (0..self.networks.len())
-            .map(|j| {
-                let s = &run.nets[j];
+        self.networks
+            .iter()
+            .zip(&run.nets)
+            .enumerate()
+            .map(|(j, (net, s))| {
                 if self.folds.is_empty() {
-                    return self.networks[j].msd(s);
+                    return net.msd(s);
                 }
                 let logs: f64 = self
                     .folds

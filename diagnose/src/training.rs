@@ -20,7 +20,7 @@
 //! test runs each) this moved the healthy runs alarmed from 10, 7 and 3 of
 //! 120 to 10, 5 and 2 at 0, 5 and 20 % sensor noise; the rest are machines
 //! whose six training runs happened to leave one network's reference too
-//! tight (all of a machine's test runs high on the same network).
+//! tight (three test runs of each of two machines alarming on A4).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
