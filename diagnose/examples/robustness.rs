@@ -20,7 +20,7 @@
 use std::time::Instant;
 
 use diagnose::calibrate::{calibrate, Options as CalibrationOptions};
-use diagnose::diagnosis::{diagnose, from_msds, msds, Locate, LocateOptions};
+use diagnose::diagnosis::{diagnose, from_msds, Locate, LocateOptions};
 use diagnose::features::{FeaturePlan, FeatureSpec, RunFeatures};
 use diagnose::oracle::Measurement;
 use diagnose::signature::{Bank, Baseline};
@@ -350,7 +350,7 @@ fn main() {
                 let f = &feats[i - offset][li];
                 let truth = j.spec.true_faults().expect("truth");
                 let shaft = truth.first().and_then(TrueFault::shaft);
-                let rule = from_msds(&m_file, &msds(&m_file, f), None, &by_msd, None);
+                let rule = from_msds(&m_file, &m_file.msds(f), None, &by_msd, None);
                 let rule_centre = rule.location.as_ref().map(|l| {
                     PaperCase {
                         segment: l.segment,

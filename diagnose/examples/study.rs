@@ -15,7 +15,7 @@
 use std::time::Instant;
 
 use diagnose::calibrate::{calibrate, Options as CalibrationOptions};
-use diagnose::diagnosis::{bank_for, diagnose, from_msds, msds, Locate, LocateOptions};
+use diagnose::diagnosis::{bank_for, diagnose, from_msds, Locate, LocateOptions};
 use diagnose::features::{FeaturePlan, FeatureSpec, RunFeatures};
 use diagnose::oracle::Measurement;
 use diagnose::training::{parallel, train, TrainOptions};
@@ -237,7 +237,7 @@ fn main() {
         .collect();
     let rows: Vec<serde_json::Value> = parallel(&tests, threads, |(j, f)| {
         let v = diagnose(&model, f, None, &by_model, Some(&bank)).expect("diagnose");
-        let rule = from_msds(&model, &msds(&model, f), None, &by_msd, None);
+        let rule = from_msds(&model, &model.msds(f), None, &by_msd, None);
         let truth = j.spec.true_faults().expect("truth");
         let shaft = truth.first().and_then(TrueFault::shaft);
         let bearing = truth.first().and_then(TrueFault::bearing);

@@ -269,11 +269,6 @@ fn locate(d: &[f64], pair: usize, near_share: f64) -> Location {
     }
 }
 
-/// The MSD of every network on one run's features ([`Model::msds`]).
-pub fn msds(model: &Model, run: &RunFeatures) -> Vec<f64> {
-    model.msds(run)
-}
-
 /// The verdict on one run's features. `false_alarm` overrides the model's;
 /// `bank` (the oracle for the model's features) enables `--locate model`,
 /// whose best hypothesis is refined against the oracle when the run is faulty.
@@ -288,7 +283,7 @@ pub fn diagnose(
         (Some(b), Some(base)) => Some(signature::fit(b, base, run)?),
         _ => None,
     };
-    let mut verdict = from_msds(model, &msds(model, run), false_alarm, lo, fit);
+    let mut verdict = from_msds(model, &model.msds(run), false_alarm, lo, fit);
     if verdict.faulty && lo.method == Locate::Model {
         if let (Some(b), Some(base), Some(f)) = (bank, &model.signature, verdict.model_fit.as_mut())
         {
