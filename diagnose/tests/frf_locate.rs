@@ -67,6 +67,20 @@ fn bank_of(axes: &[usize]) -> FrfBank {
     .unwrap()
 }
 
+/// The fit of `zone` at severity `xi` against the healthy rotor meshed as
+/// the zone's (against the unrefined mesh the zone's extra nodes alone move
+/// the estimate: 0.855 for 0.85).
+fn fit_zone(bank: &FrfBank, zone: &Suspect, xi: f64) -> diagnose::frf_locate::FrfFit {
+    let zone_mesh = set(
+        "base",
+        bank,
+        &faulty_rotor(&bank.rotor, zone, Some(1.0), None),
+    );
+    let base = baseline(&[zone_mesh]).unwrap();
+    let test = set("s2", bank, &faulty_rotor(&bank.rotor, zone, Some(xi), None));
+    fit(bank, &base, &test).unwrap()
+}
+
 /// A zone between two of the grid's candidates is placed between them, at
 /// its own centre, not at the nearer candidate; its severity found there.
 #[test]
@@ -79,18 +93,7 @@ fn a_zone_between_the_candidates_is_placed_at_its_centre() {
         segment: Segment::S2,
         centre_m: true_centre,
     };
-    let zone_mesh = set(
-        "base",
-        &bank,
-        &faulty_rotor(&bank.rotor, &zone, Some(1.0), None),
-    );
-    let base = baseline(&[zone_mesh]).unwrap();
-    let test = set(
-        "s2",
-        &bank,
-        &faulty_rotor(&bank.rotor, &zone, Some(0.9), None),
-    );
-    let f = fit(&bank, &base, &test).unwrap();
+    let f = fit_zone(&bank, &zone, 0.9);
     assert!(f.detected, "{f:?}");
     let Suspect::Shaft { segment, centre_m } = f.suspect else {
         panic!("{f:?}");
@@ -128,20 +131,8 @@ fn a_known_change_is_found_at_its_place_and_severity() {
         })
         .nth(4)
         .unwrap();
-    // Against the zone's own mesh healthy: against the unrefined mesh the
-    // zone's extra nodes alone move the estimate (0.855 for 0.85).
-    let zone_mesh = set(
-        "base",
-        &bank,
-        &faulty_rotor(&bank.rotor, &suspect, Some(1.0), None),
-    );
-    let zone_base = baseline(&[zone_mesh]).unwrap();
-    let test = set(
-        "s2",
-        &bank,
-        &faulty_rotor(&bank.rotor, &suspect, Some(0.85), None),
-    );
-    let f = fit(&bank, &zone_base, &test).unwrap();
+    // Against the zone's own mesh healthy (`fit_zone`).
+    let f = fit_zone(&bank, &suspect, 0.85);
     assert!(f.detected, "{f:?}");
     assert_eq!(f.suspect, suspect);
     assert!((f.severity - 0.85).abs() < 1e-3, "{}", f.severity);
