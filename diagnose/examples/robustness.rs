@@ -332,6 +332,11 @@ fn main() {
                 "rotor": r, "noise": level, "seconds": cal_s, "z": cal.z,
                 "misfit": cal.misfit, "misfit_nominal": cal.misfit_nominal, "dof": cal.dof,
                 "converged": cal.converged, "warnings": cal.warnings, "estimates": estimates,
+                // The networks' healthy reference (ln MSD mean, sd, count per
+                // network; each training run's cross-validated MSDs): what the
+                // false alarms are measured against.
+                "healthy_reference": model0.healthy.per_network,
+                "healthy_cv_msd": model0.healthy.runs.iter().map(|r| &r.msd).collect::<Vec<_>>(),
             }));
             eprintln!(
                 "  rotor {r} noise {level}: calibration {cal_s:.1} s, misfit {:.0} -> {:.0} (expected {:.0}), {:.0} s",
@@ -371,6 +376,7 @@ fn main() {
                         "position_m": v.location.as_ref().and_then(|l| l.position_m),
                         "position_sd_m": v.location.as_ref().and_then(|l| l.position_sd_m),
                         "xi_estimate": est.as_ref().filter(|_| v.faulty).map(|e| e.xi),
+                        "xi_sd": est.as_ref().filter(|_| v.faulty).map(|e| e.xi_sd),
                         "length_m": est.as_ref().filter(|_| v.faulty).map(|e| e.length_m),
                         "alternative_segment": v.alternative.as_ref().map(|l| l.segment.index() + 1),
                         "alternative_position_m": v.alternative.as_ref().and_then(|l| l.position_m),
@@ -378,6 +384,7 @@ fn main() {
                         "model_alarm": v.model_alarm,
                         // Each network's MSD as P(healthy MSD > msd): which test alarmed.
                         "network_p": v.networks.iter().map(|n| n.p_value).collect::<Vec<_>>(),
+                        "network_msd": v.networks.iter().map(|n| n.msd).collect::<Vec<_>>(),
                     })
                 };
                 json!({

@@ -258,6 +258,7 @@ fn main() {
             "position_m": loc.and_then(|l| l.position_m),
             "position_sd_m": loc.and_then(|l| l.position_sd_m),
             "xi_estimate": v.model_fit.as_ref().filter(|_| v.faulty && loc.is_some()).and_then(|m| m.xi()),
+            "xi_sd": v.model_fit.as_ref().filter(|_| v.faulty && loc.is_some()).and_then(|m| m.xi_sd()),
             "axis": v.bearing.as_ref().map(|b| b.axis),
             "component": v.bearing.as_ref().map(|b| b.component),
             "factor": v.bearing.as_ref().map(|b| b.factor),

@@ -203,14 +203,17 @@ impl Verdict {
                     self.p_value
                 );
                 if let (true, Some(f)) = (model_based, self.model_fit.as_ref()) {
+                    let sd = f.xi_sd().map_or(String::new(), |sd| format!(" +- {sd:.2}"));
                     match f.shaft.as_ref().filter(|e| e.length_resolved) {
                         Some(e) => s.push_str(&format!(
-                            ", severity: xi ~ {:.2} over L_d = {} m",
+                            ", severity: xi ~ {:.2}{sd} over L_d = {} m",
                             e.xi, e.length_m
                         )),
                         None => {
                             if let Some(xi) = f.xi() {
-                                s.push_str(&format!(", severity: xi ~ {xi:.2} over L_d = 0.02 m"));
+                                s.push_str(&format!(
+                                    ", severity: xi ~ {xi:.2}{sd} over L_d = 0.02 m"
+                                ));
                             }
                         }
                     }

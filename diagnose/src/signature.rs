@@ -510,6 +510,11 @@ pub struct ShaftEstimate {
     /// xi_s = xi_b of a zone of `length_m` (the candidate's 0.02 m when the
     /// data cannot tell the length).
     pub xi: f64,
+    /// Standard error of `xi`, the place free: the severity's own
+    /// (`1 / (w b)` for the fitted scale) plus its trade-off with the place
+    /// (the profile's slope `d xi / d x` times the place's standard error).
+    /// Infinite (JSON `null`) where the place's is.
+    pub xi_sd: f64,
     pub length_m: f64,
     /// Whether the misfit tells this length from the others tried.
     pub length_resolved: bool,
@@ -571,6 +576,15 @@ impl ModelFit {
                 .filter(|_| self.kind == FaultKind::Shaft)
                 .map(Hypothesis::severity)
         })
+    }
+
+    /// Standard error of [`Self::xi`]: the refined estimate's (`None` for
+    /// the first-order one, and where it is infinite).
+    pub fn xi_sd(&self) -> Option<f64> {
+        self.shaft
+            .as_ref()
+            .map(|s| s.xi_sd)
+            .filter(|sd| sd.is_finite())
     }
 }
 
@@ -846,7 +860,7 @@ pub fn refine(bank: &Bank, base: &Baseline, fit: &mut ModelFit, run: &RunFeature
             xi = xi1;
             let jbest = j1;
             jx = j1;
-            let at = |p: f64| -> Result<f64> { Ok(profile(p, xi).1) };
+            let at = |p: f64| -> Result<(f64, f64)> { Ok(profile(p, xi)) };
             // Standard error from the curvature: Delta J = 1 at one sd.
             // Zones closer to a disc than the sliver band are moved against
             // it (`ShaftFault::zone`), so probe points avoid the band.
@@ -867,7 +881,7 @@ pub fn refine(bank: &Bank, base: &Baseline, fit: &mut ModelFit, run: &RunFeature
             // Inside: the parabola through the three points. At an end (or
             // with one side missing): from the one side, as if quadratic
             // (conservative when the misfit rises faster than that).
-            let sd = match (pl.zip(jl), pr.zip(jr)) {
+            let sd = match (pl.zip(jl.map(|v| v.1)), pr.zip(jr.map(|v| v.1))) {
                 (Some((xl, jl)), Some((xr, jr))) => {
                     let curvature = 2.0 * ((jr - jx) / (xr - x) - (jx - jl) / (x - xl)) / (xr - xl);
                     if curvature > 0.0 {
@@ -884,6 +898,33 @@ pub fn refine(bank: &Bank, base: &Baseline, fit: &mut ModelFit, run: &RunFeature
             let here = Suspect::Shaft {
                 segment,
                 centre_m: x,
+            };
+            // Severity's standard error. At the place: the scale `s` of the
+            // change linearised at xi has variance `1 / (w b)`, and
+            // `xi(s) = 1 / (1 + s (1/xi - 1))` gives `d xi / d s = -(1/xi - 1) xi^2`
+            // at s = 1. With the place free (block inverse of the misfit's
+            // Hessian in place and scale) the place's variance adds through
+            // the slope of the profile's severity, `d xi* / d x`.
+            let xi_sd = {
+                let delta = bank.delta(&here, Some(xi), None)?;
+                let (_, _, wb) = misfit_of(&delta, false);
+                let at_place = if wb > 0.0 {
+                    (1.0 / xi - 1.0) * xi * xi / wb.sqrt()
+                } else {
+                    f64::INFINITY
+                };
+                let slope = match (pl.zip(jl), pr.zip(jr)) {
+                    (Some((xl, (xil, _))), Some((xr, (xir, _)))) => (xir - xil) / (xr - xl),
+                    (Some((p, (xip, _))), None) | (None, Some((p, (xip, _)))) => {
+                        (xip - xi) / (p - x)
+                    }
+                    (None, None) => f64::INFINITY,
+                };
+                if sd.is_finite() && slope.is_finite() {
+                    (at_place * at_place + (slope * sd).powi(2)).sqrt()
+                } else {
+                    f64::INFINITY
+                }
             };
             // Length: the same compliance (L (1/xi - 1)) over another length.
             let compliance = CANDIDATE_LENGTH_M * (1.0 / xi - 1.0);
@@ -902,12 +943,17 @@ pub fn refine(bank: &Bank, base: &Baseline, fit: &mut ModelFit, run: &RunFeature
                 }
             }
             let resolved = length.0 != CANDIDATE_LENGTH_M;
+            // What the data fix is the compliance `L (1/xi - 1)`: its standard
+            // error carried over to the length taken.
+            let xi_taken = if resolved { length.1 } else { xi };
+            let xi_sd = xi_sd / (xi * xi) * CANDIDATE_LENGTH_M / length.0 * xi_taken * xi_taken;
             fit.shaft = Some(ShaftEstimate {
                 segment,
                 position: nearest_position(&bank.rotor, segment, x, CANDIDATE_LENGTH_M),
                 position_m: x,
                 position_sd_m: sd,
-                xi: if resolved { length.1 } else { xi },
+                xi: xi_taken,
+                xi_sd,
                 length_m: length.0,
                 length_resolved: resolved,
                 misfit: length.2,

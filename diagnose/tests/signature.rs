@@ -259,3 +259,91 @@ fn probabilities_sum_to_one_and_shaft_scales_are_never_negative() {
     assert!(fit_vector(&bank, &base, &x[1..], N).is_err());
     let _ = Segment::ALL;
 }
+
+#[test]
+fn the_reported_standard_errors_are_the_spread_of_noisy_runs() {
+    // Independent reference: the spread of the refined estimates over runs
+    // whose model vectors carry the estimation noise the fit assumes
+    // (covariance `Sigma1 (1 + 1/m) / n` about the plant's oracle features,
+    // drawn here with nalgebra's own Cholesky factor), against the standard
+    // errors each fit reports from its misfit's curvature. The severity's
+    // error includes its trade-off with the place, which the place's
+    // curvature alone does not show.
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+    let (fs, rotor, bank, base) = setup();
+    let mut plant = rotor.clone();
+    plant.shaft.elements_per_segment = [4, 4, 4];
+    plant.fault = Some(ShaftFault::at_start(0.19, 0.02, 0.75));
+    let centre = plant
+        .fault
+        .as_ref()
+        .unwrap()
+        .truth(&plant)
+        .unwrap()
+        .centre_m;
+    let x = features(&plant, &fs);
+    let b = Baseline {
+        mean: features(&plant.healthy_twin(), &fs),
+        ..base.clone()
+    };
+    let mut cov = predict(&bank.rotor, &fs, &Measurement::clean(&fs, DT), true)
+        .unwrap()
+        .covariance
+        .unwrap();
+    let d = cov.diagonal().mean() * bank.ridge;
+    for i in 0..cov.nrows() {
+        cov[(i, i)] += d;
+    }
+    // A 60 s record, the robustness study's.
+    let n = N * 6 / 10;
+    cov *= (1.0 + 1.0 / base.runs as f64) / n as f64;
+    let l = nalgebra::Cholesky::new(cov)
+        .expect("covariance factors")
+        .l();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let (mut xs, mut xis, mut sd_x, mut sd_xi) = (vec![], vec![], vec![], vec![]);
+    for _ in 0..40 {
+        let z = nalgebra::DVector::from_fn(x.len(), |_, _| StandardNormal.sample(&mut rng));
+        let noisy: Vec<f64> = (&l * z).iter().zip(&x).map(|(e, v)| v + e).collect();
+        let mut f = fit_vector(&bank, &b, &noisy, n).unwrap();
+        let r = RunFeatures { n, ..run(noisy) };
+        refine(&bank, &b, &mut f, &r).unwrap();
+        let e = f.shaft.expect("a shaft fault");
+        assert!(!e.length_resolved, "{e:?}");
+        xs.push(e.position_m);
+        xis.push(e.xi);
+        sd_x.push(e.position_sd_m);
+        sd_xi.push(e.xi_sd);
+    }
+    let spread = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        let s = (v.iter().map(|a| (a - m) * (a - m)).sum::<f64>() / (v.len() - 1) as f64).sqrt();
+        (m, s)
+    };
+    let rms = |v: &[f64]| (v.iter().map(|a| a * a).sum::<f64>() / v.len() as f64).sqrt();
+    let (mx, sx) = spread(&xs);
+    let (mxi, sxi) = spread(&xis);
+    let (rx, rxi) = (rms(&sd_x), rms(&sd_xi));
+    eprintln!("centre {mx:.4} (true {centre:.4}) spread {sx:.4}, reported {rx:.4}");
+    eprintln!("xi {mxi:.4} (true 0.75) spread {sxi:.4}, reported {rxi:.4}");
+    // 40 runs: a sample standard deviation within about 11 % (one sd) of
+    // the truth, so a third either way is three of its own errors.
+    for (what, spread, reported) in [("centre", sx, rx), ("xi", sxi, rxi)] {
+        let ratio = reported / spread;
+        assert!(
+            (0.75..1.33).contains(&ratio),
+            "{what}: reported standard error {reported:.4} against a spread of {spread:.4}"
+        );
+    }
+    // Unbiased within the error of the mean of 40 (three of them), beside
+    // the plant's finer mesh.
+    assert!(
+        (mx - centre).abs() < 3.0 * sx / 40f64.sqrt() + 1e-3,
+        "centre {mx} for {centre}"
+    );
+    assert!(
+        (mxi - 0.75).abs() < 3.0 * sxi / 40f64.sqrt() + 5e-3,
+        "xi {mxi}"
+    );
+}

@@ -185,6 +185,7 @@ pub fn verdict_json(run: &Run, v: &Verdict) -> Value {
             "alternative": v.alternative.as_ref().map(|a| json!({"segment": a.segment_name(), "position": a.position.name()})),
             "method": v.method,
             "xi_estimate": v.model_fit.as_ref().filter(|_| v.faulty && v.location.is_some()).and_then(|m| m.xi()),
+            "xi_sd": v.model_fit.as_ref().filter(|_| v.faulty && v.location.is_some()).and_then(|m| m.xi_sd()),
             "msd_rule": v.msd_location.as_ref().map(|l| json!({"segment": l.segment_name(), "position": l.position.name(), "left_share": l.left_share})),
             "summary": v.summary(),
         },

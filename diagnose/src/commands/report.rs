@@ -254,6 +254,7 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
                     "verdict_segment": c.verdict.location.as_ref().map(|l| l.segment_name()),
                     "position": c.verdict.location.as_ref().map(|l| l.position.name()),
                     "xi_estimate": c.verdict.model_fit.as_ref().filter(|_| c.verdict.faulty && c.verdict.location.is_some() && c.verdict.method == Locate::Model).and_then(|m| m.xi()),
+                    "xi_sd": c.verdict.model_fit.as_ref().filter(|_| c.verdict.faulty && c.verdict.location.is_some() && c.verdict.method == Locate::Model).and_then(|m| m.xi_sd()),
                     "verdict_kind": c.verdict.kind.filter(|_| c.verdict.faulty),
                     "verdict_axis": c.verdict.bearing.as_ref().map(|b| b.axis),
                     "verdict_component": c.verdict.bearing.as_ref().map(|b| b.component),
@@ -335,8 +336,15 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
                 .model_fit
                 .as_ref()
                 .filter(|_| c.verdict.faulty && c.verdict.method == crate::diagnosis::Locate::Model)
-                .and_then(|m| m.xi().filter(|_| c.verdict.location.is_some()))
-                .map_or("-".into(), |xi| f(xi, 2)),
+                .and_then(|m| {
+                    m.xi()
+                        .filter(|_| c.verdict.location.is_some())
+                        .map(|xi| (xi, m.xi_sd()))
+                })
+                .map_or("-".into(), |(xi, sd)| match sd {
+                    Some(sd) => format!("{} +- {}", f(xi, 2), f(sd, 2)),
+                    None => f(xi, 2),
+                }),
             if c.verdict.faulty {
                 f(c.verdict.confidence, 2)
             } else {

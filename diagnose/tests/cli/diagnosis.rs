@@ -261,6 +261,7 @@ fn report_lists_every_case_with_its_true_fault() {
             "verdict_segment",
             "true_position",
             "xi_estimate",
+            "xi_sd",
             "method",
         ] {
             assert!(keys.iter().any(|x| *x == k), "{k} missing in {c}");
@@ -285,8 +286,14 @@ fn report_lists_every_case_with_its_true_fault() {
     // xi = 0.3 is far outside the first-order range of the bank (0.7): the
     // estimate only has to say "severe".
     assert!(f["xi_estimate"].as_f64().unwrap() < 0.6, "{f}");
+    // The refined estimate carries its standard error.
+    let sd = f["xi_sd"].as_f64().unwrap_or(f64::NAN);
+    assert!(sd > 0.0 && sd < 0.3, "{f}");
     let h = case("healthy-test");
     assert!(h["true_segment"].is_null(), "{h}");
+    if h["verdict_segment"].is_null() {
+        assert!(h["xi_sd"].is_null(), "{h}");
+    }
     assert_eq!(
         h["verdict_segment"].is_null(),
         h["position"].is_null(),
