@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Diagnosis of rotors that are not their model file, printed as the README's table.
 
-    python3 bench/robustness_study.py                 # 20 rotors x 22 runs x 60 s (about 30 min on 2 cores)
-    python3 bench/robustness_study.py --model-elements 5 --out bench/data/robustness_study_elements5.json
+    python3 bench/robustness_study.py                 # 20 rotors x 28 runs x 100 s (about 30 min on 2 cores)
+    python3 bench/robustness_study.py --duration 60 --healthy 6 --out bench/data/robustness_study_60s.json
+    python3 bench/robustness_study.py --duration 60 --healthy 6 --model-elements 5 --out bench/data/robustness_study_elements5.json
     python3 bench/robustness_study.py --no-run        # re-print bench/data/robustness_study.json
     python3 bench/robustness_study.py --rotors 5 --duration 60
     python3 bench/robustness_study.py --resume        # go on after the rotors the JSON has
@@ -21,11 +22,14 @@ Scoring: segment right = detected and that segment; position within +-25 mm
 of the damage zone's centre (the MSD rule: the centre of the paper place it
 names); xi within +-0.05 of the compliance-equivalent severity at the
 estimate's length (L (1/xi - 1) is what the correlations see of a short
-zone). Standard library only.
+zone). False alarms with their 95 % Clopper-Pearson interval; the severity's
+error against the standard error the diagnosis reports (`xi_sd`). Standard
+library only.
 """
 
 import argparse
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -61,6 +65,29 @@ def score(rs, method):
     return n, det, seg, pos, xi, fa, len(healthy)
 
 
+def binom_cdf(k, n, p):
+    return sum(math.comb(n, i) * p**i * (1 - p) ** (n - i) for i in range(k + 1))
+
+
+def clopper_pearson(k, n, level=0.95):
+    """Exact two-sided interval for a binomial proportion (bisection on the CDF)."""
+    a = (1 - level) / 2
+
+    def solve(f):
+        lo, hi = 0.0, 1.0
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            if f(mid):
+                lo = mid
+            else:
+                hi = mid
+        return 0.5 * (lo + hi)
+
+    lower = 0.0 if k == 0 else solve(lambda p: 1 - binom_cdf(k - 1, n, p) < a)
+    upper = 1.0 if k == n else solve(lambda p: binom_cdf(k, n, p) > a)
+    return lower, upper
+
+
 def pct(k, n):
     return f"{k}/{n} ({100.0 * k / n:.0f} %)" if n else "-"
 
@@ -69,9 +96,9 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--no-run", action="store_true")
     ap.add_argument("--rotors", type=int, default=20)
-    ap.add_argument("--duration", type=float, default=60.0)
+    ap.add_argument("--duration", type=float, default=100.0)
     ap.add_argument("--train", type=int, default=6)
-    ap.add_argument("--healthy", type=int, default=6)
+    ap.add_argument("--healthy", type=int, default=12)
     ap.add_argument("--faults", type=int, default=10)
     ap.add_argument("--model-elements", type=int, default=0,
                     help="mesh the model's rotor file with N elements per segment (0: the file's; the oracle takes >= 3)")
@@ -106,6 +133,37 @@ def main():
             n, det, seg, pos, xi, fa, nh = score(rs, key)
             xis = pct(xi, n) if key != "msd_rule" else "-"
             print(f"| {100 * level:.0f} % | {label} | {pct(det, n)} | {pct(seg, n)} | {pct(pos, n)} | {xis} | {pct(fa, nh)} |")
+    # The calibrated column's false alarms with their uncertainty, and the
+    # severity's error in units of its reported standard error.
+    print()
+    print("| noise | false alarms (calibrated), 95 % interval | of them by the model's test | xi error: mean, sd | reported xi_sd, median | within 1 / 2 xi_sd |")
+    print("|---|---|---|---|---|---|")
+    for level in d["noise_levels"]:
+        rs = [r for r in d["runs"] if r["noise"] == level]
+        healthy = [r for r in rs if r["group"] == "healthy"]
+        k = sum(r["calibrated"]["detected"] for r in healthy)
+        lo, hi = clopper_pearson(k, len(healthy))
+        by_model = sum(bool(r["calibrated"].get("model_alarm")) for r in healthy)
+        errs, zs, sds = [], [], []
+        for r in rs:
+            v = r["calibrated"]
+            if r["group"] != "fault" or not v["detected"] or v["segment"] != r["true_segment"]:
+                continue
+            e = v["xi_estimate"] - equivalent_xi(r["true_xi"], r["true_length_m"], v["length_m"])
+            errs.append(e)
+            if v.get("xi_sd"):
+                zs.append(e / v["xi_sd"])
+                sds.append(v["xi_sd"])
+        mean = sum(errs) / len(errs)
+        sd = math.sqrt(sum((e - mean) ** 2 for e in errs) / (len(errs) - 1))
+        if sds:
+            sds.sort()
+            within = (f"{sum(abs(z) < 1 for z in zs)}/{len(zs)}, {sum(abs(z) < 2 for z in zs)}/{len(zs)}")
+            med = f"{sds[len(sds) // 2]:.3f}"
+        else:
+            within, med = "-", "-"
+        print(f"| {100 * level:.0f} % | {pct(k, len(healthy))}, {100 * lo:.1f}-{100 * hi:.1f} % | {by_model} | "
+              f"{mean:+.3f}, {sd:.3f} | {med} | {within} |")
     cal = d["calibrations"]
     print()
     print("| noise | calibration wall [s] median | misfit / expectation median | converged | warnings |")
