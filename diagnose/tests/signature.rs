@@ -269,25 +269,27 @@ fn the_reported_standard_errors_are_the_spread_of_noisy_runs() {
     // errors each fit reports from its misfit's curvature. The severity's
     // error includes its trade-off with the place, which the place's
     // curvature alone does not show.
+    let (fs, rotor, bank, base) = setup();
+    // Mid-segment, and 50 mm from a bearing disc, where place and severity
+    // trade off more.
+    for start in [0.19, 0.04] {
+        let mut plant = rotor.clone();
+        plant.shaft.elements_per_segment = [4, 4, 4];
+        plant.fault = Some(ShaftFault::at_start(start, 0.02, 0.75));
+        spread_against_reported(&fs, &bank, &base, &plant);
+    }
+}
+
+fn spread_against_reported(fs: &FeatureSpec, bank: &Bank, base: &Baseline, plant: &RotorSpec) {
     use rand::SeedableRng;
     use rand_distr::{Distribution, StandardNormal};
-    let (fs, rotor, bank, base) = setup();
-    let mut plant = rotor.clone();
-    plant.shaft.elements_per_segment = [4, 4, 4];
-    plant.fault = Some(ShaftFault::at_start(0.19, 0.02, 0.75));
-    let centre = plant
-        .fault
-        .as_ref()
-        .unwrap()
-        .truth(&plant)
-        .unwrap()
-        .centre_m;
-    let x = features(&plant, &fs);
+    let centre = plant.fault.as_ref().unwrap().truth(plant).unwrap().centre_m;
+    let x = features(plant, fs);
     let b = Baseline {
-        mean: features(&plant.healthy_twin(), &fs),
+        mean: features(&plant.healthy_twin(), fs),
         ..base.clone()
     };
-    let mut cov = predict(&bank.rotor, &fs, &Measurement::clean(&fs, DT), true)
+    let mut cov = predict(&bank.rotor, fs, &Measurement::clean(fs, DT), true)
         .unwrap()
         .covariance
         .unwrap();
@@ -295,20 +297,21 @@ fn the_reported_standard_errors_are_the_spread_of_noisy_runs() {
     for i in 0..cov.nrows() {
         cov[(i, i)] += d;
     }
-    // A 60 s record, the robustness study's.
+    // A 60 s record, the demo's.
     let n = N * 6 / 10;
     cov *= (1.0 + 1.0 / base.runs as f64) / n as f64;
     let l = nalgebra::Cholesky::new(cov)
         .expect("covariance factors")
         .l();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let start = plant.fault.as_ref().unwrap().truth(plant).unwrap().start_m;
     let (mut xs, mut xis, mut sd_x, mut sd_xi) = (vec![], vec![], vec![], vec![]);
     for _ in 0..40 {
         let z = nalgebra::DVector::from_fn(x.len(), |_, _| StandardNormal.sample(&mut rng));
         let noisy: Vec<f64> = (&l * z).iter().zip(&x).map(|(e, v)| v + e).collect();
-        let mut f = fit_vector(&bank, &b, &noisy, n).unwrap();
+        let mut f = fit_vector(bank, &b, &noisy, n).unwrap();
         let r = RunFeatures { n, ..run(noisy) };
-        refine(&bank, &b, &mut f, &r).unwrap();
+        refine(bank, &b, &mut f, &r).unwrap();
         let e = f.shaft.expect("a shaft fault");
         assert!(!e.length_resolved, "{e:?}");
         xs.push(e.position_m);
@@ -333,7 +336,7 @@ fn the_reported_standard_errors_are_the_spread_of_noisy_runs() {
         let ratio = reported / spread;
         assert!(
             (0.75..1.33).contains(&ratio),
-            "{what}: reported standard error {reported:.4} against a spread of {spread:.4}"
+            "zone from {start} m, {what}: reported standard error {reported:.4} against a spread of {spread:.4}"
         );
     }
     // Unbiased within the error of the mean of 40 (three of them), beside
