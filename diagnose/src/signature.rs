@@ -504,16 +504,19 @@ pub struct ShaftEstimate {
     pub segment: Segment,
     /// The nearest of the paper's three places (report key `position`).
     pub position: FaultPosition,
-    /// Axial position of the zone's centre [m], and its standard error.
+    /// Axial position of the zone's centre [m], and its standard error
+    /// (infinite, JSON `null`, where the misfit's curvature cannot give one:
+    /// not positive, or a severity at its bound).
     pub position_m: f64,
     pub position_sd_m: f64,
     /// xi_s = xi_b of a zone of `length_m` (the candidate's 0.02 m when the
     /// data cannot tell the length).
     pub xi: f64,
-    /// Standard error of `xi`, the place free: the severity's own
-    /// (`1 / (w b)` for the fitted scale) plus its trade-off with the place
-    /// (the profile's slope `d xi / d x` times the place's standard error).
-    /// Infinite (JSON `null`) where the place's is.
+    /// Standard error of `xi`, the place free: the severity's own (the
+    /// fitted scale's variance is `1 / (w b)`) plus its trade-off with the
+    /// place (the profile's slope `d xi / d x` times the place's standard
+    /// error). Infinite (JSON `null`) where the place's is, and for a
+    /// severity at its bound (xi = 1: no change fits there).
     pub xi_sd: f64,
     pub length_m: f64,
     /// Whether the misfit tells this length from the others tried.
@@ -881,7 +884,13 @@ pub fn refine(bank: &Bank, base: &Baseline, fit: &mut ModelFit, run: &RunFeature
             // Inside: the parabola through the three points. At an end (or
             // with one side missing): from the one side, as if quadratic
             // (conservative when the misfit rises faster than that).
+            // A severity at its bound (no change fits here, or the deepest
+            // allowed) has no misfit to probe: the profile is infinite there,
+            // and so is what it could say of the place and the severity.
+            let bounded = !(xi > XI_RANGE.0 && xi < 1.0 && jx.is_finite());
+            let probed = [jl, jr].iter().flatten().all(|v| v.1.is_finite());
             let sd = match (pl.zip(jl.map(|v| v.1)), pr.zip(jr.map(|v| v.1))) {
+                _ if bounded || !probed => f64::INFINITY,
                 (Some((xl, jl)), Some((xr, jr))) => {
                     let curvature = 2.0 * ((jr - jx) / (xr - x) - (jx - jl) / (x - xl)) / (xr - xl);
                     if curvature > 0.0 {
@@ -906,8 +915,10 @@ pub fn refine(bank: &Bank, base: &Baseline, fit: &mut ModelFit, run: &RunFeature
             // Hessian in place and scale) the place's variance adds through
             // the slope of the profile's severity, `d xi* / d x`.
             let xi_sd = {
-                let delta = bank.delta(&here, Some(xi), None)?;
-                let (_, _, wb) = misfit_of(&delta, false);
+                // A change the oracle cannot give here leaves the error unknown.
+                let wb = bank
+                    .delta(&here, Some(xi), None)
+                    .map_or(0.0, |delta| misfit_of(&delta, false).2);
                 let at_place = if wb > 0.0 {
                     (1.0 / xi - 1.0) * xi * xi / wb.sqrt()
                 } else {
@@ -930,7 +941,8 @@ pub fn refine(bank: &Bank, base: &Baseline, fit: &mut ModelFit, run: &RunFeature
             let compliance = CANDIDATE_LENGTH_M * (1.0 / xi - 1.0);
             let mut length = (CANDIDATE_LENGTH_M, xi, jbest);
             for lt in LENGTHS_M {
-                if x - 0.5 * lt < l - 1e-12 || x + 0.5 * lt > r + 1e-12 || lt >= r - l {
+                // Nothing to compare a length with at a bounded severity.
+                if bounded || x - 0.5 * lt < l - 1e-12 || x + 0.5 * lt > r + 1e-12 || lt >= r - l {
                     continue;
                 }
                 let xi_l = 1.0 / (1.0 + compliance / lt);

@@ -270,8 +270,7 @@ fn the_reported_standard_errors_are_the_spread_of_noisy_runs() {
     // error includes its trade-off with the place, which the place's
     // curvature alone does not show.
     let (fs, rotor, bank, base) = setup();
-    // Mid-segment, and 50 mm from a bearing disc, where place and severity
-    // trade off more.
+    // 50 mm from an inner disc (d2) and 50 mm from a bearing disc (d1).
     for start in [0.19, 0.04] {
         let mut plant = rotor.clone();
         plant.shaft.elements_per_segment = [4, 4, 4];
@@ -349,4 +348,21 @@ fn spread_against_reported(fs: &FeatureSpec, bank: &Bank, base: &Baseline, plant
         (mxi - 0.75).abs() < 3.0 * sxi / 40f64.sqrt() + 5e-3,
         "xi {mxi}"
     );
+}
+
+#[test]
+fn a_change_nothing_fits_has_no_standard_errors() {
+    // No change at all: every shaft candidate's scale is 0 (damage only
+    // weakens), so the refined severity stays at xi = 1, where the misfit
+    // cannot be probed. The errors must say "unknown", not a false +- 0.
+    let (_, rotor, bank, base) = setup();
+    let e = diagnose(&bank, &base, &rotor, &rotor)
+        .shaft
+        .expect("refined");
+    assert_eq!(e.xi, 1.0, "{e:?}");
+    assert!(
+        e.xi_sd.is_infinite() && e.position_sd_m.is_infinite(),
+        "{e:?}"
+    );
+    assert!(!e.length_resolved, "{e:?}");
 }
