@@ -242,6 +242,7 @@ fn main() {
         let shaft = truth.first().and_then(TrueFault::shaft);
         let bearing = truth.first().and_then(TrueFault::bearing);
         let loc = v.location.as_ref();
+        let severity_fit = v.model_fit.as_ref().filter(|_| v.faulty && loc.is_some());
         json!({
             "name": j.name, "group": j.group,
             "mesh": j.spec.shaft.elements_per_segment,
@@ -257,8 +258,8 @@ fn main() {
             "position": loc.map(|l| l.position.name()),
             "position_m": loc.and_then(|l| l.position_m),
             "position_sd_m": loc.and_then(|l| l.position_sd_m),
-            "xi_estimate": v.model_fit.as_ref().filter(|_| v.faulty && loc.is_some()).and_then(|m| m.xi()),
-            "xi_sd": v.model_fit.as_ref().filter(|_| v.faulty && loc.is_some()).and_then(|m| m.xi_sd()),
+            "xi_estimate": severity_fit.and_then(|m| m.xi()),
+            "xi_sd": severity_fit.and_then(|m| m.xi_sd()),
             "axis": v.bearing.as_ref().map(|b| b.axis),
             "component": v.bearing.as_ref().map(|b| b.component),
             "factor": v.bearing.as_ref().map(|b| b.factor),

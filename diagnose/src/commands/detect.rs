@@ -164,6 +164,11 @@ pub fn verdict_json(run: &Run, v: &Verdict) -> Value {
         .iter()
         .map(|n| (n.name.clone(), json!(n.msd)))
         .collect();
+    // The model-based fit whose severity is reported.
+    let severity_fit = v
+        .model_fit
+        .as_ref()
+        .filter(|_| v.faulty && v.location.is_some());
     json!({
         "run": run.path.display().to_string(),
         "name": run.name,
@@ -184,8 +189,8 @@ pub fn verdict_json(run: &Run, v: &Verdict) -> Value {
             "p_value": v.p_value,
             "alternative": v.alternative.as_ref().map(|a| json!({"segment": a.segment_name(), "position": a.position.name()})),
             "method": v.method,
-            "xi_estimate": v.model_fit.as_ref().filter(|_| v.faulty && v.location.is_some()).and_then(|m| m.xi()),
-            "xi_sd": v.model_fit.as_ref().filter(|_| v.faulty && v.location.is_some()).and_then(|m| m.xi_sd()),
+            "xi_estimate": severity_fit.and_then(|m| m.xi()),
+            "xi_sd": severity_fit.and_then(|m| m.xi_sd()),
             "msd_rule": v.msd_location.as_ref().map(|l| json!({"segment": l.segment_name(), "position": l.position.name(), "left_share": l.left_share})),
             "summary": v.summary(),
         },

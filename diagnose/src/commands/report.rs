@@ -242,6 +242,8 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
                 let msd: serde_json::Map<String, Value> = c.verdict.networks.iter().map(|n| (n.name.clone(), json!(n.msd))).collect();
                 let truth = c.run.true_fault();
                 let shaft = truth.and_then(|t| t.shaft());
+                // The model-based fit whose severity is reported.
+                let severity_fit = c.verdict.model_fit.as_ref().filter(|_| c.verdict.faulty && c.verdict.location.is_some() && c.verdict.method == Locate::Model);
                 json!({
                     "name": c.run.name,
                     "true_kind": truth.map(|t| t.kind()),
@@ -253,8 +255,8 @@ pub fn run(args: &Args, out: &mut dyn std::io::Write) -> Result<()> {
                     "true_axis": truth.and_then(|t| t.bearing()).map(|b| b.axis),
                     "verdict_segment": c.verdict.location.as_ref().map(|l| l.segment_name()),
                     "position": c.verdict.location.as_ref().map(|l| l.position.name()),
-                    "xi_estimate": c.verdict.model_fit.as_ref().filter(|_| c.verdict.faulty && c.verdict.location.is_some() && c.verdict.method == Locate::Model).and_then(|m| m.xi()),
-                    "xi_sd": c.verdict.model_fit.as_ref().filter(|_| c.verdict.faulty && c.verdict.location.is_some() && c.verdict.method == Locate::Model).and_then(|m| m.xi_sd()),
+                    "xi_estimate": severity_fit.and_then(|m| m.xi()),
+                    "xi_sd": severity_fit.and_then(|m| m.xi_sd()),
                     "verdict_kind": c.verdict.kind.filter(|_| c.verdict.faulty),
                     "verdict_axis": c.verdict.bearing.as_ref().map(|b| b.axis),
                     "verdict_component": c.verdict.bearing.as_ref().map(|b| b.component),
