@@ -152,7 +152,6 @@ fn csv_columns(cols: &[&Column]) -> BTreeMap<String, String> {
 impl Mcap {
     /// `models` are the model names of plant and controller (schema names);
     /// `indexed`: write chunk and message indexes (see the module's doc).
-    #[allow(clippy::too_many_arguments)]
     pub fn create(
         path: &Path,
         columns: &[Column],
